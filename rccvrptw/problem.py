@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rccvrptw.errors import InputError
+from rccvrptw.uncertainty import Box, Budget, Nominal, UncertaintySet, from_fields
 
 __all__ = ["ProblemData"]
 
@@ -90,12 +91,14 @@ class ProblemData:
         Demand ``q_i`` per node (default 1 parcel per customer; the depot's entry is ignored).
     vehicles
         Number of vehicles when ``capacity`` is a scalar.
-    epsilon
-        Box deviation ``ε``: true travel times lie in ``[d̄ − ε, d̄ + ε]``; a scalar or an
-        ``(n+1, n+1)`` matrix (default 0, the nominal problem). The lower end is clipped at 0.
-    budget
-        Budget of uncertainty ``Γ``: at most ``Γ`` arcs of a route take their deviation
-        (Bertsimas & Sim). ``None`` (default) is the box: every arc may deviate.
+    uncertainty
+        The travel-time uncertainty set: :class:`~rccvrptw.Nominal` (default),
+        :class:`~rccvrptw.Box` or :class:`~rccvrptw.Budget`, with a scalar, per-arc or relative
+        deviation. It is resolved once against this instance (``deviation``).
+    epsilon, budget
+        Shorthand for ``uncertainty``: a box deviation ``ε`` (scalar or ``(n+1, n+1)``
+        matrix) and, optionally, a budget ``Γ`` (at most ``Γ`` arcs of a route deviate;
+        ``None`` is the box). Give either these or ``uncertainty``.
     return_to_depot
         If true, every route must be back at the depot by ``due[0]``; by default (as in the
         seed paper) the return trip is free and unconstrained.
@@ -119,12 +122,13 @@ class ProblemData:
     capacity: FloatArray
     service_time: FloatArray
     demand: FloatArray
-    epsilon: FloatArray
-    budget: int | None
+    uncertainty: UncertaintySet
     return_to_depot: bool
     name: str
     node_ids: IntArray
     coordinates: FloatArray | None
+    _deviation: FloatArray = dataclasses.field(repr=False)
+    _worst: FloatArray = dataclasses.field(repr=False)
 
     def __init__(
         self,
@@ -134,14 +138,23 @@ class ProblemData:
         capacity: ArrayLike | float,
         service_time: ArrayLike | float = 0.0,
         demand: ArrayLike | float = 1.0,
-        epsilon: ArrayLike | float = 0.0,
+        epsilon: ArrayLike | float | None = None,
         budget: int | None = None,
         return_to_depot: bool = False,
         name: str = "instance",
         node_ids: ArrayLike | None = None,
         coordinates: ArrayLike | None = None,
         vehicles: int | None = None,
+        uncertainty: UncertaintySet | None = None,
     ) -> None:
+        if uncertainty is not None and (epsilon is not None or budget is not None):
+            raise InputError("uncertainty: give either an uncertainty set or epsilon/budget, not both")
+        if uncertainty is None:
+            uncertainty = from_fields(0.0 if epsilon is None else epsilon, budget)
+        elif not isinstance(uncertainty, Nominal | Box | Budget):
+            raise InputError(
+                f"uncertainty: expected Nominal(), Box(...) or Budget(...), got {type(uncertainty).__name__}"
+            )
         raw = dict(
             travel_time=travel_time,
             ready=ready,
@@ -149,8 +162,7 @@ class ProblemData:
             capacity=capacity,
             service_time=service_time,
             demand=demand,
-            epsilon=epsilon,
-            budget=budget,
+            uncertainty=uncertainty,
             return_to_depot=return_to_depot,
             name=name,
             node_ids=node_ids,
@@ -223,21 +235,6 @@ class ProblemData:
                 f"customer {ids[i]}: demand {demand[i]:g} exceeds every vehicle capacity (largest {max_cap:g})"
             )
 
-        eps = np.asarray(self.epsilon, dtype=np.float64)
-        if eps.ndim == 0:
-            eps = np.full((size, size), float(eps))
-        if eps.shape != (size, size):
-            raise InputError(f"epsilon: expected a scalar or a {size} x {size} matrix, got shape {eps.shape}")
-        _check_finite_nonnegative("epsilon", eps, ids)
-        eps = eps.copy()
-        np.fill_diagonal(eps, 0.0)
-
-        budget = self.budget
-        if budget is not None:
-            if isinstance(budget, bool) or not float(budget).is_integer() or budget < 0:
-                raise InputError(f"budget: Γ must be a non-negative integer or None (box), got {budget!r}")
-            budget = int(budget)
-
         coords = self.coordinates
         if coords is not None:
             coords = np.asarray(coords, dtype=np.float64)
@@ -249,16 +246,23 @@ class ProblemData:
         np.fill_diagonal(d, 0.0)
         set_ = object.__setattr__
         set_(self, "travel_time", _readonly(d))
+        set_(self, "node_ids", _readonly(ids))
+        set_(self, "name", str(self.name))
+        eps = np.array(self.uncertainty.deviation(self), dtype=np.float64)
+        _check_finite_nonnegative("epsilon", eps, ids)
+        np.fill_diagonal(eps, 0.0)
+        if isinstance(self.uncertainty, Budget) and self.uncertainty.gamma == 0:
+            eps[:] = 0.0
+        worst = d + eps
+        np.fill_diagonal(worst, 0.0)
+        set_(self, "_deviation", _readonly(eps))
+        set_(self, "_worst", _readonly(worst))
         set_(self, "ready", _readonly(ready))
         set_(self, "due", _readonly(due))
         set_(self, "service_time", _readonly(service))
         set_(self, "demand", _readonly(demand))
         set_(self, "capacity", _readonly(cap))
-        set_(self, "epsilon", _readonly(eps))
-        set_(self, "budget", budget)
         set_(self, "return_to_depot", bool(self.return_to_depot))
-        set_(self, "name", str(self.name))
-        set_(self, "node_ids", _readonly(ids))
         set_(self, "coordinates", coords)
 
     # ------------------------------------------------------------------ constructors
@@ -304,13 +308,20 @@ class ProblemData:
         """Return a copy with some fields changed; the copy is validated again.
 
         ``vehicles=K`` together with a scalar ``capacity`` (or alone, reusing the largest
-        current capacity when the fleet is homogeneous) resizes the fleet.
+        current capacity when the fleet is homogeneous) resizes the fleet. ``epsilon`` and
+        ``budget`` are shorthand for a new ``uncertainty`` (the one not given is kept).
         """
         vehicles = changes.pop("vehicles", None)
-        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if not f.name.startswith("_")}
+        if "epsilon" in changes or "budget" in changes:
+            if "uncertainty" in changes:
+                raise InputError("replace: give either uncertainty or epsilon/budget, not both")
+            eps = changes.pop("epsilon", self.deviation)
+            budget = changes.pop("budget", self.budget)
+            changes["uncertainty"] = from_fields(eps, budget)
         unknown = set(changes) - set(fields)
         if unknown:
-            raise InputError(f"replace: unknown field(s) {sorted(unknown)}; known: {sorted(fields)}")
+            raise InputError(f"replace: unknown field(s) {sorted(unknown)}; known: {sorted([*fields, 'epsilon', 'budget'])}")
         fields.update(changes)
         if vehicles is not None and np.ndim(fields["capacity"]) != 0:
             caps = np.asarray(fields["capacity"], dtype=np.float64)
@@ -337,23 +348,34 @@ class ProblemData:
         return range(1, self.num_customers + 1)
 
     @property
+    def deviation(self) -> FloatArray:
+        """``ε`` per arc, resolved from the uncertainty set (all zero when nominal)."""
+        return self._deviation
+
+    @property
+    def epsilon(self) -> FloatArray:
+        """Alias of :attr:`deviation`, the paper's ``ε``."""
+        return self._deviation
+
+    @property
+    def budget(self) -> int | None:
+        """``Γ`` of a budget set, ``None`` for the box, ``0`` when nominal."""
+        return self.uncertainty.budget
+
+    @property
     def is_nominal(self) -> bool:
         """True when no travel time can deviate (``ε = 0`` or ``Γ = 0``)."""
-        return bool(self.budget == 0 or not np.any(self.epsilon))
+        return bool(self.uncertainty.budget == 0 or not np.any(self._deviation))
 
     @property
     def is_box(self) -> bool:
         """True for box uncertainty (no budget): the worst case is ``d̄ + ε`` on every arc."""
-        return self.budget is None
+        return self.uncertainty.budget is None and not self.is_nominal
 
     @property
     def worst_travel_time(self) -> FloatArray:
-        """``d̄ + ε``: the box worst case (the nominal matrix when nominal)."""
-        if self.budget == 0:
-            return self.travel_time
-        out = self.travel_time + self.epsilon
-        out.setflags(write=False)
-        return out
+        """``d̄ + ε``: the travel time of a deviating arc (``d̄`` when nominal)."""
+        return self._worst
 
     @property
     def horizon(self) -> float:
@@ -373,33 +395,22 @@ class ProblemData:
             raise InputError(f"customer {label}: no such node in instance {self.name!r}")
         return int(hits[0])
 
-    def infeasibility_reasons(self) -> list[str]:
-        """Quick necessary conditions for feasibility; an empty list proves nothing.
+    @property
+    def vehicle_types(self) -> tuple[tuple[float, int], ...]:
+        """Distinct capacities with their vehicle counts, largest capacity first.
 
-        Reports customers that cannot be served in time even directly from the depot (under
-        the worst case of the uncertainty set), customers that cannot get back to the depot in
-        time when ``return_to_depot`` is set, and total demand above the fleet's capacity.
+        Vehicles differ only in capacity, so a fleet is fully described by these pairs.
         """
-        from rccvrptw.evaluate import evaluate_route
+        caps, counts = np.unique(self.capacity, return_counts=True)
+        return tuple((float(c), int(k)) for c, k in zip(caps[::-1], counts[::-1]))
 
-        reasons: list[str] = []
-        for i in self.customers:
-            route = evaluate_route(self, (i,))
-            if route.violation[0] > 1e-9:
-                reasons.append(
-                    f"customer {self.label(i)}: cannot be reached before its due time {self.due[i]:g} "
-                    f"even directly from the depot (earliest worst-case arrival {route.arrival[0]:g})"
-                )
-            elif route.return_violation > 1e-9:
-                reasons.append(
-                    f"customer {self.label(i)}: a vehicle serving it cannot be back at the depot by "
-                    f"{self.due[0]:g} (earliest worst-case return {route.return_time:g})"
-                )
-        total = float(self.demand[1:].sum())
-        fleet = float(self.capacity.sum())
-        if total > fleet + 1e-9:
-            reasons.append(f"total demand {total:g} exceeds the fleet's total capacity {fleet:g}")
-        return reasons
+    @property
+    def vehicles_by_capacity(self) -> tuple[int, ...]:
+        """Vehicle indices, largest capacity first (ties by index)."""
+        return tuple(sorted(range(self.num_vehicles), key=lambda k: (-float(self.capacity[k]), k)))
+
+    def __repr__(self) -> str:
+        return f"ProblemData({self.summary()})"
 
     def summary(self) -> str:
         """One line describing the instance."""
@@ -412,7 +423,7 @@ class ProblemData:
         if self.is_nominal:
             unc = "nominal"
         else:
-            eps = np.unique(self.epsilon[~np.eye(self.epsilon.shape[0], dtype=bool)])
+            eps = np.unique(self._deviation[~np.eye(self._deviation.shape[0], dtype=bool)])
             e = f"ε={eps[0]:g}" if eps.size == 1 else "per-arc ε"
             unc = f"box {e}" if self.budget is None else f"budget Γ={self.budget}, {e}"
         return f"{self.name}: {self.num_customers} customers, {fleet}, {unc}"

@@ -42,6 +42,12 @@ class Result:
         The plan and its evaluation (``None`` without a solution).
     message
         Why the solve ended as it did (e.g. the infeasibility reason).
+    statistics
+        Per-iteration statistics of a heuristic (``None`` for exact methods).
+    info
+        Typed, method-specific information (a frozen dataclass of the method, e.g.
+        :class:`rccvrptw.hgs.HgsInfo`: iterations, compile time; branch-and-price: nodes,
+        columns, bound history); ``None`` when the method has none.
     """
 
     data: ProblemData = field(repr=False)
@@ -56,7 +62,10 @@ class Result:
     solver: str | None = None
     message: str = ""
     statistics: Any = field(default=None, repr=False)
-    extra: dict[str, Any] = field(default_factory=dict, repr=False)
+    info: Any = field(default=None, repr=False)
+
+    def __str__(self) -> str:
+        return self.summary()
 
     @property
     def gap(self) -> float | None:

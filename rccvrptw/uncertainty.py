@@ -1,15 +1,16 @@
 """Uncertainty sets for travel times: nominal, box and budget (Γ).
 
-A set is a small validated object that turns into the two fields of
-:class:`~rccvrptw.ProblemData` that describe uncertainty, ``epsilon`` (the per-arc deviation)
-and ``budget`` (``Γ``, ``None`` for the box)::
+A set is a small validated value carried by :class:`~rccvrptw.ProblemData` as its
+``uncertainty``; the instance resolves it once into the per-arc deviation matrix
+(``data.deviation``) and the schedule algebra (:mod:`rccvrptw.schedule`) turns it into the
+layers every solver uses::
 
     data = Box(epsilon=5).apply(data)            # every arc in [d̄ − 5, d̄ + 5]
     data = Box.relative(0.1).apply(data)         # ε = 0.1 · d̄ per arc
     data = Budget(2, epsilon=eps_matrix).apply(data)   # at most 2 arcs per route deviate
 
-The evaluator (:func:`rccvrptw.evaluate`) then computes worst-case service starts: on
-``d̄ + ε`` for the box, by dynamic programming over (stop, deviations used) for a budget.
+The worst-case service starts are then computed by one recursion: on ``d̄ + ε`` for the box,
+by dynamic programming over (stop, deviations used) for a budget.
 See ``docs/uncertainty.md``.
 """
 
@@ -21,22 +22,23 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeAlias
+from typing import TYPE_CHECKING, Any, ClassVar, TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rccvrptw.errors import InputError
-from rccvrptw.problem import ProblemData
 
 if TYPE_CHECKING:
     from rccvrptw.calibration import Calibration
+    from rccvrptw.problem import ProblemData
 
 __all__ = [
     "Box",
     "Budget",
     "Nominal",
     "UncertaintySet",
+    "from_fields",
     "read_epsilon_matrix",
     "uncertainty_set_of",
 ]
@@ -127,18 +129,21 @@ def _deviation_matrix(
 class Nominal:
     """No uncertainty: travel times are exactly ``d̄``."""
 
+    #: Deviating arcs per route: none.
+    budget: ClassVar[int | None] = 0
+
     def deviation(self, data: ProblemData) -> FloatArray:
         """The all-zero deviation matrix."""
         size = data.num_customers + 1
         return np.zeros((size, size))
 
     def fields(self, data: ProblemData) -> dict[str, Any]:
-        """``ProblemData`` fields of this set: ``epsilon=0``, ``budget=None``."""
-        return {"epsilon": 0.0, "budget": None}
+        """``ProblemData`` fields of this set."""
+        return {"uncertainty": self}
 
     def apply(self, data: ProblemData) -> ProblemData:
         """``data`` without uncertainty."""
-        return data.replace(**self.fields(data))
+        return data.replace(uncertainty=self)
 
     def describe(self) -> str:
         """A short label, e.g. for tables."""
@@ -190,13 +195,16 @@ class Box:
         """The ``(n+1, n+1)`` matrix ``ε`` for ``data``."""
         return _deviation_matrix("Box", data, self.epsilon, self.rho, self.nodes)
 
+    #: Deviating arcs per route: all of them (``None``: no budget).
+    budget: ClassVar[int | None] = None
+
     def fields(self, data: ProblemData) -> dict[str, Any]:
-        """``ProblemData`` fields of this set: the ``ε`` matrix and ``budget=None``."""
-        return {"epsilon": self.deviation(data), "budget": None}
+        """``ProblemData`` fields of this set."""
+        return {"uncertainty": self}
 
     def apply(self, data: ProblemData) -> ProblemData:
         """``data`` with this box as its uncertainty set."""
-        return data.replace(**self.fields(data))
+        return data.replace(uncertainty=self)
 
     def describe(self) -> str:
         """A short label, e.g. for tables."""
@@ -246,13 +254,18 @@ class Budget:
         """The ``(n+1, n+1)`` matrix ``ε̂`` for ``data``."""
         return _deviation_matrix("Budget", data, self.epsilon, self.rho, self.nodes)
 
+    @property
+    def budget(self) -> int | None:
+        """Deviating arcs per route: ``gamma``."""
+        return self.gamma
+
     def fields(self, data: ProblemData) -> dict[str, Any]:
-        """``ProblemData`` fields of this set: the ``ε̂`` matrix and ``budget=gamma``."""
-        return {"epsilon": self.deviation(data), "budget": self.gamma}
+        """``ProblemData`` fields of this set."""
+        return {"uncertainty": self}
 
     def apply(self, data: ProblemData) -> ProblemData:
         """``data`` with this budget set as its uncertainty set."""
-        return data.replace(**self.fields(data))
+        return data.replace(uncertainty=self)
 
     def describe(self) -> str:
         """A short label, e.g. for tables."""
@@ -272,15 +285,41 @@ def _describe_deviation(epsilon: float | FloatArray | None, rho: float | None) -
 
 
 def uncertainty_set_of(data: ProblemData) -> UncertaintySet:
-    """The uncertainty set an instance carries, as an object (matrix form)."""
-    if not np.any(data.epsilon) or data.budget == 0:
+    """The uncertainty set an instance carries (``data.uncertainty``)."""
+    return data.uncertainty
+
+
+def from_fields(epsilon: ArrayLike | float = 0.0, budget: int | None = None) -> UncertaintySet:
+    """The set described by a deviation ``ε`` (scalar or matrix) and a budget ``Γ`` (``None``: box).
+
+    This is what ``ProblemData(..., epsilon=..., budget=...)`` and ``data.replace(epsilon=...)``
+    mean: ``ε = 0`` everywhere or ``Γ = 0`` is :class:`Nominal`.
+    """
+    if budget is not None and (
+        isinstance(budget, bool) or not isinstance(budget, int | float | np.integer) or not float(budget).is_integer()
+        or budget < 0
+    ):
+        raise InputError(f"budget: Γ must be a non-negative integer or None (box), got {budget!r}")
+    try:
+        eps = np.asarray(epsilon, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"epsilon: expected a number or a square matrix of numbers, got {epsilon!r}") from exc
+    if eps.ndim == 2 and eps.shape[0] == eps.shape[1]:
+        eps = eps.copy()
+        np.fill_diagonal(eps, 0.0)
+        off = eps[~np.eye(eps.shape[0], dtype=bool)]
+        if off.size and np.all(off == off[0]):
+            eps = np.asarray(float(off[0]))
+    if budget == 0 or (eps.ndim == 0 and float(eps) == 0.0) or (eps.ndim == 2 and np.all(np.isfinite(eps)) and not np.any(eps)):
+        if eps.ndim == 0 and not (math.isfinite(float(eps)) and float(eps) >= 0):
+            raise InputError(f"epsilon: must be a non-negative finite number, got {epsilon!r}")
         return Nominal()
-    eps = np.asarray(data.epsilon)
-    off = eps[~np.eye(eps.shape[0], dtype=bool)]
-    epsilon: float | FloatArray = float(off[0]) if np.all(off == off[0]) else np.array(eps)
-    if data.budget is None:
-        return Box(epsilon=epsilon)
-    return Budget(data.budget, epsilon=epsilon)
+    value: float | FloatArray = float(eps) if eps.ndim == 0 else eps
+    owner = "epsilon"
+    try:
+        return Box(epsilon=value) if budget is None else Budget(int(budget), epsilon=value)
+    except InputError as exc:
+        raise InputError(str(exc).replace("Box: ", f"{owner}: ").replace("Budget: ", f"{owner}: ")) from None
 
 
 def read_epsilon_matrix(path: str | os.PathLike[str]) -> tuple[FloatArray, tuple[int, ...] | None]:

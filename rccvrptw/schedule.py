@@ -1,0 +1,419 @@
+"""The route-schedule algebra: the one definition of how a vehicle's schedule grows.
+
+Everything the library decides about time, windows and load is written here once, as a
+plain-Python *reference*; :mod:`rccvrptw.schedule_jit` is its one compiled (numba) twin, and
+property tests pin the two to each other bit for bit and to brute force. The evaluator, the
+construction heuristic, enumeration, branch-and-price (route costs and label extension), the
+hybrid genetic search, Monte Carlo simulation and the constants of the MILP models all go
+through one of the two (``docs/architecture.md``).
+
+**The recursion.** A route ``0 → v1 → … → vm`` is scheduled on ``G + 1`` *layers*; layer ``g``
+holds the latest departure possible when at most ``g`` arcs so far took their deviation::
+
+    arrival(j, g) = max(leave(i, g) + base[i, j], leave(i, g − 1) + deviated[i, j])
+    start(j, g)   = max(ready[j], arrival(j, g))        # waiting never helps the objective
+    leave(j, g)   = start(j, g) + service[j]
+
+with ``leave(0, g) = service[0]``, ``base = d̄`` and ``deviated = d̄ + ε̂`` (summed once, when
+the instance is built, so that every caller adds the same two floats). The top layer ``G``
+is the worst case: its service starts are the *promised* times whose sum is the objective.
+
+* **Nominal**: ``G = 0`` on ``d̄``.
+* **Box**: the top layer deviates on every arc (``absorbing``): ``G = 1`` with layer 0 nominal,
+  or, when only the worst case matters (search, pricing), ``G = 0`` on ``d̄ + ε``.
+* **Budget Γ** (Bertsimas & Sim): ``G = min(Γ, n + 1)``, layer 0 nominal.
+
+**Feasibility.** A stop is late when its worst-case start is after ``due`` by more than
+:data:`TOLERANCE`; a route carries at most its vehicle's capacity; with ``return_to_depot``
+the worst-case return must be back by the depot's due time (otherwise the return is free).
+In *time-warp* mode (the penalised relaxation of the search, as in Vidal's HGS) a late
+vehicle is sent back to the due time and the lateness is counted as warp; a route without
+warp has exactly the plain schedule.
+
+**Concatenation.** Latency with waiting is not a sum of arc costs, so a route is extended arc
+by arc (:class:`Prefix`). Where the problem allows it — one layer, no waiting in the suffix —
+a stored suffix shifts in O(1) (:class:`Segment`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from rccvrptw.problem import ProblemData
+
+__all__ = [
+    "TOLERANCE",
+    "Prefix",
+    "RouteTimes",
+    "Segment",
+    "Tables",
+    "View",
+    "arrivals",
+    "extend",
+    "infeasibility_reasons",
+    "leg",
+    "route_latency",
+    "schedule_route",
+    "tables",
+]
+
+#: The one absolute tolerance on time windows, capacities and the return time.
+TOLERANCE = 1e-6
+
+FloatArray = NDArray[np.float64]
+
+#: ``"evaluate"``: layer 0 is the nominal schedule (reports); ``"worst"``: only the worst case
+#: is kept (a box is one layer on ``d̄ + ε``), for search and pricing.
+View = Literal["evaluate", "worst"]
+
+
+class Tables(NamedTuple):
+    """What the recursion reads: one structure for the reference and the compiled twin.
+
+    Attributes
+    ----------
+    base, deviated
+        Travel time of an arc that keeps / takes its deviation, ``(n+1, n+1)``.
+    ready, due, service, demand
+        Per node, index 0 the depot.
+    layers
+        ``G``: deviation layers above layer 0.
+    absorbing
+        The top layer deviates on every arc (box).
+    return_to_depot, horizon
+        Whether the return is constrained, and by which time.
+    """
+
+    base: FloatArray
+    deviated: FloatArray
+    ready: FloatArray
+    due: FloatArray
+    service: FloatArray
+    demand: FloatArray
+    layers: int
+    absorbing: bool
+    return_to_depot: bool
+    horizon: float
+
+    @property
+    def top(self) -> int:
+        """Index of the worst-case layer."""
+        return self.layers
+
+
+_CACHE_ATTR = "_schedule_tables"
+
+
+def tables(data: ProblemData, view: View = "evaluate") -> Tables:
+    """The schedule tables of ``data`` (built once per instance and view, then cached).
+
+    Parameters
+    ----------
+    data
+        The instance; its uncertainty set decides the layers.
+    view
+        ``"evaluate"`` keeps the nominal schedule as layer 0; ``"worst"`` keeps only what
+        decides cost and feasibility (one layer for a box).
+    """
+    if view not in ("evaluate", "worst"):
+        raise ValueError(f"view {view!r}: expected 'evaluate' or 'worst'")
+    cache: dict[str, Tables] | None = getattr(data, _CACHE_ATTR, None)
+    if cache is None:
+        cache = {}
+        object.__setattr__(data, _CACHE_ATTR, cache)
+    if view not in cache:
+        cache[view] = _build(data, view)
+    return cache[view]
+
+
+def _build(data: ProblemData, view: View) -> Tables:
+    nominal = np.array(data.travel_time, dtype=np.float64)
+    worst = np.array(data.worst_travel_time, dtype=np.float64)
+    n = data.num_customers
+    if data.is_nominal:
+        base, deviated, layers, absorbing = nominal, nominal, 0, False
+    elif data.budget is None:
+        if view == "worst":
+            base, deviated, layers, absorbing = worst, worst, 0, False
+        else:
+            base, deviated, layers, absorbing = nominal, worst, 1, True
+    else:
+        # Layers beyond the longest route (n + 1 arcs) repeat the top one exactly.
+        base, deviated, layers, absorbing = nominal, worst, min(int(data.budget), n + 1), False
+    arrays = [
+        np.ascontiguousarray(a, dtype=np.float64)
+        for a in (base, deviated, data.ready, data.due, data.service_time, data.demand)
+    ]
+    for a in arrays:
+        a.setflags(write=False)
+    return Tables(*arrays, layers, absorbing, bool(data.return_to_depot), float(data.due[0]))
+
+
+# ---------------------------------------------------------------------- one arc
+
+
+def leg(leave: float, travel: float, ready: float) -> tuple[float, float]:
+    """One leg on one layer: ``(arrival, service start)``; the vector form is :func:`leg_many`."""
+    arrival = leave + travel
+    return arrival, (arrival if arrival > ready else ready)
+
+
+def leg_many(leave: FloatArray, travel: FloatArray, ready: float | FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:func:`leg` on many layers (or sampled travel times) at once."""
+    arrival = leave + travel
+    return arrival, np.maximum(arrival, ready)
+
+
+def arrivals(tab: Tables, leave: Sequence[float], i: int, j: int) -> list[float]:
+    """Arrival at ``j`` per layer after leaving ``i`` at ``leave`` (``j = 0``: the return)."""
+    b = float(tab.base[i, j])
+    e = float(tab.deviated[i, j])
+    top = tab.layers
+    out = []
+    for g in range(top + 1):
+        if g == top and tab.absorbing:
+            a = leave[g] + e
+        else:
+            a = leave[g] + b
+            if g > 0:
+                a2 = leave[g - 1] + e
+                if a2 > a:
+                    a = a2
+        out.append(a)
+    return out
+
+
+def extend(
+    tab: Tables, leave: Sequence[float], i: int, j: int, *, warp: bool = False
+) -> tuple[list[float], list[float], list[float], float]:
+    """Serve ``j`` after ``i``: ``(arrival, start, leave, lateness)`` per layer.
+
+    ``lateness`` is the worst case's ``max(0, start − due[j])``. With ``warp`` a late
+    layer is sent back to ``due[j]`` (time warp) before the service time is added.
+    """
+    r = float(tab.ready[j])
+    u = float(tab.due[j])
+    s_j = float(tab.service[j])
+    arr = arrivals(tab, leave, i, j)
+    start = []
+    nxt = []
+    for a in arr:
+        s = a if a > r else r
+        if warp and s > u:
+            s = u
+        start.append(s)
+        nxt.append(s + s_j)
+    top = arr[-1]
+    late = top - u if top > u else 0.0
+    return arr, start, nxt, late
+
+
+def depart(tab: Tables) -> list[float]:
+    """Departure layers from the depot at the start of a route."""
+    return [float(tab.service[0])] * (tab.layers + 1)
+
+
+def return_lateness(tab: Tables, leave: Sequence[float], i: int) -> tuple[float, float]:
+    """``(worst-case return time, lateness past the horizon)`` after leaving ``i``.
+
+    The lateness is 0 unless ``return_to_depot`` is set (the return is free otherwise).
+    """
+    back = arrivals(tab, leave, i, 0)[-1]
+    if not tab.return_to_depot:
+        return back, 0.0
+    return back, (back - tab.horizon if back > tab.horizon else 0.0)
+
+
+# ---------------------------------------------------------------------- a route
+
+
+@dataclass(frozen=True)
+class Prefix:
+    """A partial route from the depot: its last node, departure layers, latency, warp, load.
+
+    The analogue of a PyVRP segment for this objective: extended arc by arc by
+    :meth:`extend` (one call of the recursion), closed by :meth:`close`.
+    """
+
+    last: int
+    leave: tuple[float, ...]
+    latency: float = 0.0
+    lateness: float = 0.0
+    load: float = 0.0
+    size: int = 0
+
+    @classmethod
+    def start(cls, tab: Tables) -> Prefix:
+        """The empty route at the depot."""
+        return cls(0, tuple(depart(tab)))
+
+    def extend(self, tab: Tables, j: int, *, warp: bool = False) -> Prefix:
+        """This prefix followed by customer ``j``."""
+        _, start, leave, late = extend(tab, self.leave, self.last, j, warp=warp)
+        return Prefix(
+            j,
+            tuple(leave),
+            self.latency + start[-1],
+            self.lateness + late,
+            self.load + float(tab.demand[j]),
+            self.size + 1,
+        )
+
+    def close(self, tab: Tables) -> float:
+        """Lateness of the return (0 for an empty route or a free return)."""
+        if self.size == 0:
+            return 0.0
+        return return_lateness(tab, self.leave, self.last)[1]
+
+
+@dataclass(frozen=True, eq=False)
+class RouteTimes:
+    """The full schedule of a route on every layer (rows = stops, columns = layers)."""
+
+    arrival: FloatArray
+    start: FloatArray
+    lateness: FloatArray
+    back: FloatArray
+    return_lateness: float
+    load: float
+
+    @property
+    def latency(self) -> float:
+        """Sum of worst-case service starts."""
+        return float(self.start[:, -1].sum()) if self.start.size else 0.0
+
+
+def schedule_route(tab: Tables, route: Sequence[int], *, warp: bool = False) -> RouteTimes:
+    """Schedule ``route`` (customer indices) on every layer of ``tab``."""
+    m = len(route)
+    width = tab.layers + 1
+    arrival = np.empty((m, width))
+    start = np.empty((m, width))
+    lateness = np.empty(m)
+    leave = depart(tab)
+    prev = 0
+    load = 0.0
+    for k, v in enumerate(route):
+        arr, st, leave, late = extend(tab, leave, prev, v, warp=warp)
+        arrival[k] = arr
+        start[k] = st
+        lateness[k] = late
+        load += float(tab.demand[v])
+        prev = v
+    back = np.array(arrivals(tab, leave, prev, 0))
+    ret_late = 0.0
+    if tab.return_to_depot and m:
+        ret_late = float(back[-1] - tab.horizon) if back[-1] > tab.horizon else 0.0
+    return RouteTimes(arrival, start, lateness, back, ret_late, load)
+
+
+def route_latency(tab: Tables, route: Sequence[int], capacity: float = math.inf) -> float:
+    """Worst-case latency of a route, ``inf`` when it misses a window, the return or ``capacity``.
+
+    The cost and feasibility of one route as every exact method sees them.
+    """
+    leave = depart(tab)
+    prev = 0
+    total = 0.0
+    load = 0.0
+    due = tab.due
+    for v in route:
+        _, start, leave, _late = extend(tab, leave, prev, v)
+        if start[-1] > due[v] + TOLERANCE:
+            return math.inf
+        total += start[-1]
+        load += float(tab.demand[v])
+        prev = v
+    if load > capacity + TOLERANCE:
+        return math.inf
+    if route and return_lateness(tab, leave, prev)[1] > TOLERANCE:
+        return math.inf
+    return total
+
+
+def within(value: float, limit: float) -> bool:
+    """``value ≤ limit`` up to :data:`TOLERANCE` (windows, capacities, the return)."""
+    return value <= limit + TOLERANCE
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A stored one-layer suffix of a route, for O(1) re-use when its entry time shifts.
+
+    ``count`` stops, ``latency`` of its service starts, ``leave`` from its last stop,
+    ``earliest_slack``: how much earlier it may be entered before a window's ready time binds
+    (``0`` when some stop waits), ``latest_slack``: how much later before a due time is
+    missed. Entering ``delta`` later (``−earliest_slack ≤ delta ≤ latest_slack``) shifts every
+    start by ``delta``: latency ``+ count·delta``, departure ``+ delta``.
+    """
+
+    count: int
+    latency: float
+    leave: float
+    earliest_slack: float
+    latest_slack: float
+
+    @classmethod
+    def of(cls, tab: Tables, entry_leave: float, before: int, route: Sequence[int]) -> Segment:
+        """The segment of ``route`` entered by leaving ``before`` at ``entry_leave`` (one layer)."""
+        if tab.layers != 0:
+            raise ValueError("Segment: concatenation holds on one layer only (nominal, or a box's worst view)")
+        leave = entry_leave
+        prev = before
+        lat = 0.0
+        early = math.inf
+        late = math.inf
+        for v in route:
+            arr, start = leg(leave, float(tab.base[prev, v]), float(tab.ready[v]))
+            early = min(early, arr - float(tab.ready[v]))
+            late = min(late, float(tab.due[v]) - start)
+            lat += start
+            leave = start + float(tab.service[v])
+            prev = v
+        return cls(len(route), lat, leave, max(0.0, early), late)
+
+    def shifted(self, delta: float) -> tuple[float, float] | None:
+        """``(latency, leave)`` when entered ``delta`` later, ``None`` where no O(1) rule holds."""
+        if not -self.earliest_slack <= delta <= self.latest_slack:
+            return None
+        return self.latency + self.count * delta, self.leave + delta
+
+
+# ---------------------------------------------------------------------- screening
+
+
+def infeasibility_reasons(data: ProblemData) -> list[str]:
+    """Quick necessary conditions for feasibility; an empty list proves nothing.
+
+    Reports customers that cannot be served in time even directly from the depot (under the
+    worst case of the uncertainty set), customers that cannot get back to the depot in time
+    when ``return_to_depot`` is set, and total demand above the fleet's capacity.
+    """
+    tab = tables(data, "worst")
+    reasons: list[str] = []
+    for i in data.customers:
+        arr, start, leave, late = extend(tab, depart(tab), 0, i)
+        if late > TOLERANCE:
+            reasons.append(
+                f"customer {data.label(i)}: cannot be reached before its due time {data.due[i]:g} "
+                f"even directly from the depot (earliest worst-case arrival {arr[-1]:g})"
+            )
+            continue
+        back, ret_late = return_lateness(tab, leave, i)
+        if ret_late > TOLERANCE:
+            reasons.append(
+                f"customer {data.label(i)}: a vehicle serving it cannot be back at the depot by "
+                f"{data.due[0]:g} (earliest worst-case return {back:g})"
+            )
+    total = float(data.demand[1:].sum())
+    fleet = float(data.capacity.sum())
+    if not within(total, fleet):
+        reasons.append(f"total demand {total:g} exceeds the fleet's total capacity {fleet:g}")
+    return reasons
