@@ -1,17 +1,11 @@
 """Solutions and the evaluator: the single source of truth for cost and feasibility.
 
-Every solver's output goes through :func:`evaluate`; compiled kernels and MILP models are
-tested against it. The schedule follows DESIGN §1: service at a stop starts as soon as the
-vehicle has arrived and the window has opened, ``l(v_k) = max(r, l(v_{k-1}) + srv + d)``,
-which is optimal for a fixed sequence because waiting never helps the objective.
-
-Under uncertainty the evaluator computes the *worst-case* (promised) service starts: for the
-box (``budget=None``) on ``d̄ + ε``, for a budget ``Γ`` by dynamic programming over
-(stop, deviations used)::
-
-    a(k, γ) = max(r_k, a(k−1, γ) + srv + d̄, a(k−1, γ−1) + srv + d̄ + ε̂)
-
-The objective is the sum of worst-case service starts, the total latency that can be promised.
+Every solver's output goes through :func:`evaluate` (by way of :func:`verified`); compiled
+kernels and MILP models are tested against it. Schedules come from the one recursion of
+:mod:`rccvrptw.schedule`: service at a stop starts as soon as the vehicle has arrived and
+the window has opened, which is optimal for a fixed sequence because waiting never helps
+the objective. Under uncertainty the evaluator reports the *worst-case* (promised) service
+starts — the objective is their sum — next to the nominal ones.
 """
 
 from __future__ import annotations
@@ -23,8 +17,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from rccvrptw.errors import InputError
+from rccvrptw.errors import EvaluationMismatchError, InputError
 from rccvrptw.problem import ProblemData
+from rccvrptw.schedule import TOLERANCE, schedule_route, tables, within
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -34,12 +29,14 @@ __all__ = [
     "Evaluation",
     "RouteSchedule",
     "Solution",
+    "assign_vehicles",
     "evaluate",
     "evaluate_route",
+    "verified",
 ]
 
-#: Absolute tolerance on time windows, capacities and the return time.
-FEASIBILITY_TOL = 1e-6
+#: The schedule algebra's tolerance (:data:`rccvrptw.schedule.TOLERANCE`), under its old name.
+FEASIBILITY_TOL = TOLERANCE
 
 FloatArray = NDArray[np.float64]
 
@@ -211,49 +208,6 @@ class Evaluation:
         return pd.DataFrame(rows)
 
 
-def _layers(
-    data: ProblemData, route: Sequence[int], arcs: int
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, float, float]:
-    """Worst-case and nominal arrival/service start per stop, and return times."""
-    d = data.travel_time
-    eps = data.epsilon
-    r = data.ready
-    s = data.service_time
-    m = len(route)
-    if data.budget is None:
-        # Box: the worst case is d̄ + ε on every arc; two layers suffice.
-        gamma = 1
-        box = True
-    else:
-        gamma = min(data.budget, arcs)
-        box = False
-    ready_to_leave = np.full(gamma + 1, s[0])
-    arrival = np.empty(m)
-    start = np.empty(m)
-    nom_arrival = np.empty(m)
-    nom_start = np.empty(m)
-    prev = 0
-    for k, v in enumerate(route):
-        arr = ready_to_leave + d[prev, v]
-        if gamma > 0:
-            if box:
-                arr[1] = ready_to_leave[1] + d[prev, v] + eps[prev, v]
-            else:
-                arr[1:] = np.maximum(arr[1:], ready_to_leave[:-1] + d[prev, v] + eps[prev, v])
-        st = np.maximum(arr, r[v])
-        arrival[k], start[k] = arr[-1], st[-1]
-        nom_arrival[k], nom_start[k] = arr[0], st[0]
-        ready_to_leave = st + s[v]
-        prev = v
-    back = ready_to_leave + d[prev, 0]
-    if gamma > 0:
-        if box:
-            back[1] = ready_to_leave[1] + d[prev, 0] + eps[prev, 0]
-        else:
-            back[1:] = np.maximum(back[1:], ready_to_leave[:-1] + d[prev, 0] + eps[prev, 0])
-    return arrival, start, nom_arrival, nom_start, float(back[-1]), float(back[0])
-
-
 def evaluate_route(
     data: ProblemData, route: Sequence[int], *, vehicle: int = -1, capacity: float | None = None
 ) -> RouteSchedule:
@@ -265,23 +219,22 @@ def evaluate_route(
     for c in route:
         if not 1 <= c <= n:
             raise InputError(f"route {list(route)}: node index {c} is not a customer (valid: 1..{n})")
-    arcs = len(route) + (1 if data.return_to_depot else 0)
-    arrival, start, nom_arrival, nom_start, back, nom_back = _layers(data, route, arcs)
-    due = data.due[list(route)] if route else np.empty(0)
-    violation = np.maximum(0.0, start - due)
-    ret_violation = max(0.0, back - data.due[0]) if data.return_to_depot and route else 0.0
+    times = schedule_route(tables(data, "evaluate"), route)
+    arrival = np.ascontiguousarray(times.arrival[:, -1])
+    start = np.ascontiguousarray(times.start[:, -1])
+    nom_arrival = np.ascontiguousarray(times.arrival[:, 0])
+    nom_start = np.ascontiguousarray(times.start[:, 0])
+    violation = np.maximum(0.0, start - data.due[list(route)]) if route else np.empty(0)
     cap = float(data.capacity.max()) if capacity is None else float(capacity)
-    for arr in (arrival, start, nom_arrival, nom_start, violation):
-        arr.setflags(write=False)
     waiting = start - arrival
     nom_waiting = nom_start - nom_arrival
-    waiting.setflags(write=False)
-    nom_waiting.setflags(write=False)
+    for arr in (arrival, start, nom_arrival, nom_start, violation, waiting, nom_waiting):
+        arr.setflags(write=False)
     return RouteSchedule(
         customers=tuple(route),
         vehicle=vehicle,
         capacity=cap,
-        load=float(data.demand[list(route)].sum()) if route else 0.0,
+        load=times.load,
         arrival=arrival,
         service_start=start,
         waiting=waiting,
@@ -289,9 +242,9 @@ def evaluate_route(
         nominal_arrival=nom_arrival,
         nominal_service_start=nom_start,
         nominal_waiting=nom_waiting,
-        return_time=back,
-        nominal_return_time=nom_back,
-        return_violation=ret_violation,
+        return_time=float(times.back[-1]),
+        nominal_return_time=float(times.back[0]),
+        return_violation=times.return_lateness,
     )
 
 
@@ -302,7 +255,7 @@ def assign_vehicles(data: ProblemData, loads: Sequence[float]) -> list[int]:
     Returns the vehicle index of each route (``-1`` for routes beyond the fleet size).
     """
     order_routes = sorted(range(len(loads)), key=lambda i: (-loads[i], i))
-    order_vehicles = sorted(range(data.num_vehicles), key=lambda k: (-data.capacity[k], k))
+    order_vehicles = data.vehicles_by_capacity
     out = [-1] * len(loads)
     for i, k in zip(order_routes, order_vehicles):
         out[i] = k
@@ -344,15 +297,15 @@ def evaluate(data: ProblemData, solution: Solution | Iterable[Iterable[int]]) ->
         cap = float(data.capacity[veh]) if veh >= 0 else 0.0
         sched = evaluate_route(data, route, vehicle=veh, capacity=cap)
         schedules.append(sched)
-        if sched.load > cap + FEASIBILITY_TOL and veh >= 0:
+        if not within(sched.load, cap) and veh >= 0:
             reasons.append(f"route {k}: load {sched.load:g} exceeds the capacity {cap:g} of vehicle {veh}")
         for pos, c in enumerate(route):
-            if sched.violation[pos] > FEASIBILITY_TOL:
+            if sched.violation[pos] > TOLERANCE:
                 reasons.append(
                     f"customer {data.label(c)}: service starts at {sched.service_start[pos]:g}, "
                     f"after its due time {data.due[c]:g}"
                 )
-        if sched.return_violation > FEASIBILITY_TOL:
+        if sched.return_violation > TOLERANCE:
             reasons.append(
                 f"route {k}: returns to the depot at {sched.return_time:g}, after its due time {data.due[0]:g}"
             )
@@ -386,3 +339,28 @@ def evaluate(data: ProblemData, solution: Solution | Iterable[Iterable[int]]) ->
         service_start=start,
         nominal_service_start=nominal,
     )
+
+
+def verified(
+    data: ProblemData,
+    solution: Solution | Iterable[Iterable[int]],
+    claimed: float | None,
+    source: str,
+    *,
+    feasible: bool = True,
+) -> Evaluation:
+    """Evaluate a solver's plan and check the solver's own claim about it.
+
+    The one policy for every method: the plan must be feasible (unless ``feasible=False``,
+    for heuristics that may return their best infeasible plan) and the solver's claimed
+    objective must match the evaluator's to a relative ``1e-6``; otherwise it is a bug and
+    :class:`~rccvrptw.errors.EvaluationMismatchError` is raised.
+    """
+    ev = evaluate(data, solution)
+    if feasible and not ev.feasible:
+        raise EvaluationMismatchError(f"{source} returned a plan the evaluator rejects: {'; '.join(ev.reasons)}")
+    if claimed is not None and ev.feasible:
+        obj = ev.total_latency
+        if not abs(claimed - obj) <= 1e-6 * max(1.0, abs(obj)):
+            raise EvaluationMismatchError(f"{source} claims objective {claimed!r}, the evaluator says {obj!r}")
+    return ev

@@ -112,9 +112,7 @@ class Method:
     def make_params(self, params: Any = None, **options: Any) -> Any:
         """``params`` (or the defaults) with ``options`` applied; unknown options are errors."""
         if params is not None and not isinstance(params, self.params):
-            raise InputError(
-                f"params: method {self.name!r} takes {self.params.__name__}, got {type(params).__name__}"
-            )
+            raise InputError(f"params: method {self.name!r} takes {self.params.__name__}, got {type(params).__name__}")
         names = {f.name for f in dataclasses.fields(self.params)}
         unknown = sorted(set(options) - names)
         if unknown:

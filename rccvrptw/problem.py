@@ -321,7 +321,9 @@ class ProblemData:
             changes["uncertainty"] = from_fields(eps, budget)
         unknown = set(changes) - set(fields)
         if unknown:
-            raise InputError(f"replace: unknown field(s) {sorted(unknown)}; known: {sorted([*fields, 'epsilon', 'budget'])}")
+            raise InputError(
+                f"replace: unknown field(s) {sorted(unknown)}; known: {sorted([*fields, 'epsilon', 'budget'])}"
+            )
         fields.update(changes)
         if vehicles is not None and np.ndim(fields["capacity"]) != 0:
             caps = np.asarray(fields["capacity"], dtype=np.float64)

@@ -399,7 +399,7 @@ def infeasibility_reasons(data: ProblemData) -> list[str]:
     tab = tables(data, "worst")
     reasons: list[str] = []
     for i in data.customers:
-        arr, start, leave, late = extend(tab, depart(tab), 0, i)
+        arr, _start, leave, late = extend(tab, depart(tab), 0, i)
         if late > TOLERANCE:
             reasons.append(
                 f"customer {data.label(i)}: cannot be reached before its due time {data.due[i]:g} "

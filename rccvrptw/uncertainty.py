@@ -296,7 +296,9 @@ def from_fields(epsilon: ArrayLike | float = 0.0, budget: int | None = None) -> 
     mean: ``ε = 0`` everywhere or ``Γ = 0`` is :class:`Nominal`.
     """
     if budget is not None and (
-        isinstance(budget, bool) or not isinstance(budget, int | float | np.integer) or not float(budget).is_integer()
+        isinstance(budget, bool)
+        or not isinstance(budget, int | float | np.integer)
+        or not float(budget).is_integer()
         or budget < 0
     ):
         raise InputError(f"budget: Γ must be a non-negative integer or None (box), got {budget!r}")
@@ -310,7 +312,11 @@ def from_fields(epsilon: ArrayLike | float = 0.0, budget: int | None = None) -> 
         off = eps[~np.eye(eps.shape[0], dtype=bool)]
         if off.size and np.all(off == off[0]):
             eps = np.asarray(float(off[0]))
-    if budget == 0 or (eps.ndim == 0 and float(eps) == 0.0) or (eps.ndim == 2 and np.all(np.isfinite(eps)) and not np.any(eps)):
+    if (
+        budget == 0
+        or (eps.ndim == 0 and float(eps) == 0.0)
+        or (eps.ndim == 2 and np.all(np.isfinite(eps)) and not np.any(eps))
+    ):
         if eps.ndim == 0 and not (math.isfinite(float(eps)) and float(eps) >= 0):
             raise InputError(f"epsilon: must be a non-negative finite number, got {epsilon!r}")
         return Nominal()

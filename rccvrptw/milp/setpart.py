@@ -50,7 +50,8 @@ import numpy as np
 from rccvrptw.errors import EvaluationMismatchError, InputError
 from rccvrptw.evaluate import FEASIBILITY_TOL, Solution, evaluate
 from rccvrptw.milp.pricing import STATUS_COMPLETE, ng_neighbourhoods, price_routes
-from rccvrptw.milp.solver import MilpOptions, match_highs_threads
+from rccvrptw.highs import match_highs_threads
+from rccvrptw.milp.solver import MilpOptions
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result, Status
 
@@ -224,7 +225,7 @@ class _Master:
 
     # ------------------------------------------------------------------ data
     def _base_arcs(self) -> np.ndarray:
-        from rccvrptw.milp.strong import eliminate_arcs
+        from rccvrptw.arcs import eliminate_arcs
 
         n = self.n
         allowed = np.zeros((n + 1, n + 1), dtype=np.bool_)

@@ -17,8 +17,9 @@ from typing import Any
 import pyomo.environ as pyo
 
 from rccvrptw.errors import InputError
+from rccvrptw.highs import match_highs_threads
 
-__all__ = ["MilpOptions", "RawSolve", "match_highs_threads", "run_model"]
+__all__ = ["MilpOptions", "RawSolve", "run_model"]
 
 log = logging.getLogger(__name__)
 
@@ -166,22 +167,6 @@ def _run_highs(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[An
         message=str(tc.name),
         start_accepted=accepted,
     )
-
-
-_highs_threads: list[int | None] = []
-
-
-def match_highs_threads(threads: int | None) -> None:
-    """Reset HiGHS's global thread pool when a solve asks for another thread count.
-
-    HiGHS keeps one thread pool per process; a model asking for a different ``threads``
-    value than an earlier one fails before solving unless the pool is reset first.
-    """
-    import highspy
-
-    if _highs_threads and _highs_threads[0] != threads:
-        highspy.Highs.resetGlobalScheduler(True)
-    _highs_threads[:] = [threads]
 
 
 def _set_highs_start(solver: Any, start: Mapping[Any, float]) -> bool:

@@ -35,12 +35,13 @@ import numpy as np
 import pyomo.environ as pyo
 from pyomo.common.collections import ComponentMap
 
+from rccvrptw.arcs import ArcSet, eliminate_arcs
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, assign_vehicles, evaluate
 from rccvrptw.milp.base import BuiltModel
 from rccvrptw.problem import ProblemData
 
-__all__ = ["ArcSet", "StrongOptions", "build_strong_model", "eliminate_arcs", "layered_service_starts"]
+__all__ = ["StrongOptions", "build_strong_model", "layered_service_starts"]
 
 log = logging.getLogger(__name__)
 
@@ -71,95 +72,6 @@ class StrongOptions:
     tighten: bool = True
     time_flow: bool = True
     positions: bool = False
-
-
-@dataclass(frozen=True)
-class ArcSet:
-    """Arcs kept by :func:`eliminate_arcs` and the tightened ready times.
-
-    Attributes
-    ----------
-    arcs
-        ``(i, j)`` pairs, depot ``0`` included (``(0, j)`` departures, ``(i, 0)`` returns).
-    ready
-        Tightened ready times per node (a valid lower bound on every service start).
-    removed
-        Number of customer-to-customer arcs eliminated.
-    """
-
-    arcs: tuple[tuple[int, int], ...]
-    ready: tuple[float, ...]
-    removed: int
-
-
-def _layer_count(data: ProblemData) -> int:
-    """Number of extra latency layers: 0 for nominal/box, ``Γ`` (capped) for a budget."""
-    if data.budget is None or data.budget == 0 or not np.any(data.epsilon):
-        return 0
-    longest = data.num_customers + (1 if data.return_to_depot else 0)
-    return int(min(data.budget, longest))
-
-
-def _arc_times(data: ProblemData) -> tuple[np.ndarray, np.ndarray]:
-    """(lowest, highest) travel time that can apply on each arc in the top latency layer."""
-    if data.budget is None:
-        w = np.asarray(data.worst_travel_time)
-        return w, w
-    if data.budget == 0:
-        return np.asarray(data.travel_time), np.asarray(data.travel_time)
-    return np.asarray(data.travel_time), np.asarray(data.travel_time + data.epsilon)
-
-
-def eliminate_arcs(data: ProblemData, *, tighten: bool = True) -> ArcSet:
-    """Arcs that some feasible plan may use, and ready times tightened through predecessors.
-
-    An arc ``i → j`` between customers is dropped when even leaving ``i`` at its earliest
-    possible service start misses ``j``'s window under the worst case
-    (``r_i + srv_i + d_ij > u_j``, with ``d`` the worst case of the set when one deviation
-    can apply), or when ``q_i + q_j`` exceeds the largest capacity. Ready times are raised
-    to ``min`` over the remaining predecessors of ``r_i + srv_i + d̄_ij`` (nominal: a lower
-    bound for every layer), repeated until stable.
-    """
-    n = data.num_customers
-    low, high = _arc_times(data)
-    s = data.service_time
-    due = data.due
-    q = data.demand
-    cap = float(data.capacity.max())
-    ready = np.array(data.ready, dtype=np.float64)
-    ready[0] = 0.0
-    tol = 1e-9
-    keep = np.ones((n + 1, n + 1), dtype=bool)
-    np.fill_diagonal(keep, False)
-    for i in range(1, n + 1):
-        for j in range(1, n + 1):
-            if i != j and q[i] + q[j] > cap + 1e-9:
-                keep[i, j] = False
-    if tighten:
-        for _ in range(n + 1):
-            changed = False
-            for j in range(1, n + 1):
-                for i in range(1, n + 1):
-                    if keep[i, j] and ready[i] + s[i] + high[i, j] > due[j] + 1e-6:
-                        keep[i, j] = False
-                        changed = True
-            for j in range(1, n + 1):
-                preds = [i for i in range(0, n + 1) if keep[i, j]]
-                if not preds:
-                    continue
-                earliest = min(
-                    (float(s[0] + low[0, j]) if i == 0 else float(ready[i] + s[i] + low[i, j])) for i in preds
-                )
-                if earliest > ready[j] + tol and earliest <= due[j] + 1e-6:
-                    ready[j] = earliest
-                    changed = True
-            if not changed:
-                break
-    removed = int(n * (n - 1) - keep[1:, 1:].sum())
-    arcs = [(0, j) for j in range(1, n + 1)]
-    arcs += [(i, j) for i in range(1, n + 1) for j in range(1, n + 1) if keep[i, j]]
-    arcs += [(i, 0) for i in range(1, n + 1)]
-    return ArcSet(arcs=tuple(arcs), ready=tuple(float(r) for r in ready), removed=removed)
 
 
 def layered_service_starts(data: ProblemData, route: tuple[int, ...] | list[int], layers: int) -> np.ndarray:
