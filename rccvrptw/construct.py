@@ -14,9 +14,10 @@ import math
 import time
 from collections.abc import Sequence
 
-from rccvrptw.evaluate import FEASIBILITY_TOL, Solution, evaluate
+from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
+from rccvrptw.schedule import IMPROVEMENT, route_latency, tables, within
 
 __all__ = ["construct", "solve_construct"]
 
@@ -24,60 +25,14 @@ log = logging.getLogger(__name__)
 
 
 class _RouteCost:
-    """Worst-case latency of a candidate sequence, in plain Python (matches the evaluator).
-
-    The evaluator stays the judge: :func:`construct` re-evaluates its final plan with it.
-    """
+    """Worst-case latency of candidate sequences (``inf`` when infeasible), from the schedule algebra."""
 
     def __init__(self, data: ProblemData) -> None:
-        self.d = data.travel_time.tolist()
-        self.eps = data.epsilon.tolist()
-        self.ready = data.ready.tolist()
-        self.due = data.due.tolist()
-        self.srv = data.service_time.tolist()
-        self.box = data.budget is None
-        self.budget = 0 if data.budget is None else int(data.budget)
-        self.ret = data.return_to_depot
-        self.horizon = float(data.due[0])
+        self.tab = tables(data, "worst")
 
     def latency(self, route: Sequence[int]) -> float:
         """Worst-case total latency of ``route``, ``inf`` if a window (or the return) is missed."""
-        d, eps, ready, due, srv = self.d, self.eps, self.ready, self.due, self.srv
-        layers = 2 if self.box else min(self.budget, len(route) + 1) + 1
-        leave = [srv[0]] * layers
-        prev = 0
-        total = 0.0
-        tol = FEASIBILITY_TOL
-        for v in route:
-            base = d[prev][v]
-            e = eps[prev][v]
-            r = ready[v]
-            if self.box:
-                a0 = leave[0] + base
-                a1 = leave[1] + base + e
-                arr = [a0, a1]
-            else:
-                arr = [leave[0] + base]
-                for g in range(1, layers):
-                    a = leave[g] + base
-                    b = leave[g - 1] + base + e
-                    arr.append(a if a > b else b)
-            start = [a if a > r else r for a in arr]
-            if start[-1] > due[v] + tol:
-                return math.inf
-            total += start[-1]
-            sv = srv[v]
-            leave = [t + sv for t in start]
-            prev = v
-        if self.ret and route:
-            base = d[prev][0]
-            e = eps[prev][0]
-            back = leave[-1] + base + (e if self.box or layers > 1 else 0.0)
-            if not self.box and layers > 1:
-                back = max(leave[-1] + base, leave[-2] + base + e)
-            if back > self.horizon + tol:
-                return math.inf
-        return total
+        return route_latency(self.tab, route)
 
 
 def _insert_all(
@@ -92,7 +47,7 @@ def _insert_all(
         best = (math.inf, -1, -1)
         opened = False
         for k, route in enumerate(routes):
-            if loads[k] + q[c] > caps[k] + FEASIBILITY_TOL:
+            if not within(loads[k] + q[c], caps[k]):
                 continue
             if not route:
                 # Empty routes are interchangeable up to capacity: try only the first of each size.
@@ -102,7 +57,7 @@ def _insert_all(
             for pos in range(len(route) + 1):
                 cand = [*route[:pos], c, *route[pos:]]
                 delta = cost.latency(cand) - lat[k]
-                if delta < best[0] - 1e-12:
+                if delta < best[0] - IMPROVEMENT:
                     best = (delta, k, pos)
         if best[1] < 0:
             return None
@@ -130,9 +85,9 @@ def _relocate(
                 without = routes[a][:pos_a] + routes[a][pos_a + 1 :]
                 lat_without = cost.latency(without)
                 gain_remove = lat[a] - lat_without
-                best = (1e-9, -1, -1)
+                best = (IMPROVEMENT, -1, -1)
                 for b in range(len(routes)):
-                    if b != a and loads[b] + q[c] > caps[b] + FEASIBILITY_TOL:
+                    if b != a and not within(loads[b] + q[c], caps[b]):
                         continue
                     base = without if b == a else routes[b]
                     base_lat = lat_without if b == a else lat[b]
@@ -180,7 +135,7 @@ def construct(data: ProblemData, *, time_limit: float | None = 2.0) -> Solution 
     t0 = time.perf_counter()
     deadline = math.inf if time_limit is None else t0 + time_limit
     cost = _RouteCost(data)
-    caps = sorted((float(c) for c in data.capacity), reverse=True)
+    caps = [float(data.capacity[k]) for k in data.vehicles_by_capacity]
     cust = list(data.customers)
     d0 = data.worst_travel_time[0]
     orders = [
@@ -198,7 +153,7 @@ def construct(data: ProblemData, *, time_limit: float | None = 2.0) -> Solution 
         routes = _relocate(data, cost, routes, caps, deadline)
         sol = Solution(routes)
         ev = evaluate(data, sol)
-        if ev.feasible and ev.total_latency < best_cost - 1e-9:
+        if ev.feasible and ev.total_latency < best_cost - IMPROVEMENT:
             best, best_cost = sol, ev.total_latency
         if time.perf_counter() > deadline:
             break

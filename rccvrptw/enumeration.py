@@ -13,13 +13,16 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
-from rccvrptw.evaluate import FEASIBILITY_TOL, Solution, evaluate
+from rccvrptw.evaluate import Solution, verified
+from rccvrptw.methods import Context, Method
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
+from rccvrptw.schedule import IMPROVEMENT, TOLERANCE, depart, extend, return_lateness, tables, within
 
-__all__ = ["MAX_ENUMERATION_CUSTOMERS", "best_single_routes", "solve_enumerate"]
+__all__ = ["MAX_ENUMERATION_CUSTOMERS", "METHOD", "EnumerateParams", "best_single_routes", "solve_enumerate"]
 
 #: Instances above this size are refused: the search grows like ``n!``.
 MAX_ENUMERATION_CUSTOMERS = 9
@@ -32,33 +35,14 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
     ordering exists (or the subset's demand exceeds the largest capacity).
     """
     n = data.num_customers
-    d = data.travel_time.tolist()
-    eps = data.epsilon.tolist()
-    ready = data.ready.tolist()
+    tab = tables(data, "worst")
     due = data.due.tolist()
-    srv = data.service_time.tolist()
     dem = data.demand.tolist()
     max_cap = float(data.capacity.max())
-    box = data.budget is None
-    layers = 2 if box else min(data.budget or 0, n + 1) + 1
-    ret = data.return_to_depot
-    horizon = due[0]
     cost = [math.inf] * (1 << n)
     seq: list[tuple[int, ...]] = [()] * (1 << n)
     cost[0] = 0.0
     counter = [0]
-
-    def step(prev: int, v: int, leave: list[float]) -> list[float]:
-        base = d[prev][v]
-        e = eps[prev][v]
-        if box:
-            return [leave[0] + base, leave[1] + base + e]
-        arr = [leave[0] + base]
-        for g in range(1, layers):
-            a = leave[g] + base
-            b = leave[g - 1] + base + e
-            arr.append(a if a > b else b)
-        return arr
 
     def dfs(prev: int, mask: int, leave: list[float], latency: float, load: float, path: list[int]) -> None:
         counter[0] += 1
@@ -69,28 +53,23 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
             if mask & bit:
                 continue
             new_load = load + dem[v]
-            if new_load > max_cap + FEASIBILITY_TOL:
+            if not within(new_load, max_cap):
                 continue
-            arr = step(prev, v, leave)
-            r = ready[v]
-            start = [a if a > r else r for a in arr]
-            if start[-1] > due[v] + FEASIBILITY_TOL:
+            _, start, new_leave, _late = extend(tab, leave, prev, v)
+            # A late prefix stays late in every extension: cut it.
+            if not within(start[-1], due[v]):
                 continue
             new_lat = latency + start[-1]
             new_mask = mask | bit
-            new_leave = [t + srv[v] for t in start]
             path.append(v)
-            ok = True
-            if ret:
-                back = step(v, 0, new_leave)
-                ok = back[-1] <= horizon + FEASIBILITY_TOL
+            ok = return_lateness(tab, new_leave, v)[1] <= TOLERANCE
             if ok and new_lat < cost[new_mask]:
                 cost[new_mask] = new_lat
                 seq[new_mask] = tuple(path)
             dfs(v, new_mask, new_leave, new_lat, new_load, path)
             path.pop()
 
-    dfs(0, 0, [srv[0]] * layers, 0.0, 0.0, [])
+    dfs(0, 0, depart(tab), 0.0, 0.0, [])
     return cost, seq
 
 
@@ -116,9 +95,9 @@ def _combine(data: ProblemData, cost: list[float], deadline: float) -> tuple[flo
             t = s
             while t:
                 ct = cost[t]
-                if ct < math.inf and load[t] <= cap + FEASIBILITY_TOL:
+                if ct < math.inf and within(load[t], cap):
                     rest = f[s ^ t]
-                    if rest + ct < best - 1e-12:
+                    if rest + ct < best - IMPROVEMENT:
                         best = rest + ct
                         pick[s] = t
                 t = (t - 1) & s
@@ -191,12 +170,7 @@ def solve_enumerate(
             message="no assignment of customers to vehicles meets every window and capacity",
         )
     solution = Solution([seq[t] for t in subsets])
-    ev = evaluate(data, solution)
-    if not ev.feasible or abs(ev.total_latency - total) > 1e-6 * max(1.0, abs(total)):
-        raise EvaluationMismatchError(
-            f"enumeration found cost {total} but the evaluator says {ev.total_latency} "
-            f"(feasible={ev.feasible}, {ev.reasons})"
-        )
+    ev = verified(data, solution, total, "enumeration")
     if progress:
         progress(f"enumerated {n} customers in {runtime:.2f} s")
     obj = ev.total_latency
@@ -210,3 +184,33 @@ def solve_enumerate(
         solution=solution,
         evaluation=ev,
     )
+
+
+@dataclass(frozen=True)
+class EnumerateParams:
+    """Enumeration has no options: it is exact and needs none."""
+
+
+def _supports(data: ProblemData) -> str | None:
+    n = data.num_customers
+    if n > MAX_ENUMERATION_CUSTOMERS:
+        return (
+            f"method 'enumerate' is for tiny instances (at most {MAX_ENUMERATION_CUSTOMERS} customers); "
+            f"{data.name!r} has {n}: use method='bp', 'milp' or 'hgs'"
+        )
+    return None
+
+
+def _run(data: ProblemData, params: EnumerateParams, ctx: Context) -> Result:
+    return solve_enumerate(data, time_limit=ctx.time_limit)
+
+
+METHOD = Method(
+    name="enumerate",
+    params=EnumerateParams,
+    run=_run,
+    supports=_supports,
+    exact=True,
+    accepts_initial_solution=False,
+    description="exact enumeration of every plan (tiny instances, the test oracle)",
+)

@@ -317,7 +317,8 @@ class ProblemData:
             if "uncertainty" in changes:
                 raise InputError("replace: give either uncertainty or epsilon/budget, not both")
             eps = changes.pop("epsilon", self.deviation)
-            budget = changes.pop("budget", self.budget)
+            # A nominal instance given an ε becomes a box unless a budget is given too.
+            budget = changes.pop("budget", None if isinstance(self.uncertainty, Nominal) else self.budget)
             changes["uncertainty"] = from_fields(eps, budget)
         unknown = set(changes) - set(fields)
         if unknown:

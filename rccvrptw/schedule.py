@@ -49,6 +49,7 @@ if TYPE_CHECKING:
     from rccvrptw.problem import ProblemData
 
 __all__ = [
+    "IMPROVEMENT",
     "TOLERANCE",
     "Prefix",
     "RouteTimes",
@@ -66,6 +67,10 @@ __all__ = [
 
 #: The one absolute tolerance on time windows, capacities and the return time.
 TOLERANCE = 1e-6
+
+#: The smallest drop in cost that heuristics count as an improvement (guards against cycling
+#: on rounding noise; it decides nothing about feasibility).
+IMPROVEMENT = 1e-9
 
 FloatArray = NDArray[np.float64]
 
@@ -160,15 +165,27 @@ def _build(data: ProblemData, view: View) -> Tables:
 
 
 def leg(leave: float, travel: float, ready: float) -> tuple[float, float]:
-    """One leg on one layer: ``(arrival, service start)``; the vector form is :func:`leg_many`."""
+    """One leg on one layer: ``(arrival, service start)``; many at once: :func:`leg_many`."""
     arrival = leave + travel
     return arrival, (arrival if arrival > ready else ready)
 
 
-def leg_many(leave: FloatArray, travel: FloatArray, ready: float | FloatArray) -> tuple[FloatArray, FloatArray]:
-    """:func:`leg` on many layers (or sampled travel times) at once."""
-    arrival = leave + travel
-    return arrival, np.maximum(arrival, ready)
+def leg_many(
+    leave: FloatArray,
+    travel: FloatArray,
+    ready: float | FloatArray,
+    start: FloatArray | None = None,
+    waiting: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`leg` on many layers or sampled travel times at once: ``(service start, waiting)``.
+
+    ``start`` and ``waiting`` may be given to be written in place (Monte Carlo simulation).
+    """
+    start = np.add(leave, travel, out=start)  # the arrival, for now
+    waiting = np.negative(start, out=waiting)
+    np.maximum(start, ready, out=start)
+    waiting += start
+    return start, waiting
 
 
 def arrivals(tab: Tables, leave: Sequence[float], i: int, j: int) -> list[float]:

@@ -24,8 +24,10 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from rccvrptw.errors import InputError
-from rccvrptw.evaluate import FEASIBILITY_TOL, Evaluation, Solution, evaluate
+from rccvrptw.evaluate import Evaluation, Solution, evaluate
 from rccvrptw.problem import ProblemData
+from rccvrptw.schedule import TOLERANCE, leg_many
+from rccvrptw.uncertainty import Budget
 
 __all__ = ["DISTRIBUTIONS", "SimulationResult", "sample_deviations", "simulate"]
 
@@ -393,15 +395,14 @@ def simulate(
     n_routes = len(plan.routes)
 
     nominal = data.travel_time[plan.arc_from, plan.arc_to]
-    eps = data.epsilon[plan.arc_from, plan.arc_to]
-    if data.budget == 0:
-        eps = np.zeros_like(eps)
+    eps = data.deviation[plan.arc_from, plan.arc_to]
     ready = data.ready[plan.stops]
     due = data.due[plan.stops]
     service = data.service_time
     table = _empirical_table(distribution, data, plan) if isinstance(distribution, pd.DataFrame) else None
     joint = _joint_samples(distribution, data, plan, samples) if isinstance(distribution, Mapping) else None
-    budget_scaling = data.budget is not None and data.budget > 0 and not given
+    gamma = data.uncertainty.gamma if isinstance(data.uncertainty, Budget) else None
+    budget_scaling = gamma is not None and gamma > 0 and not given
 
     # Layout (stops or arcs, samples): every row is contiguous, so each step along the
     # routes works on whole rows.
@@ -423,7 +424,7 @@ def simulate(
         else:
             travel = sample_deviations(rng, str(distribution), (n_arcs, size), scale)
             if budget_scaling:
-                _scale_to_budget(travel, plan, float(data.budget or 0))
+                _scale_to_budget(travel, plan, float(gamma or 0))
             travel *= eps[:, None]
             travel += nominal[:, None]
             np.maximum(travel, 0.0, out=travel)
@@ -432,19 +433,16 @@ def simulate(
         idle_chunk = idle[lo:hi]
         col = 0
         for w in plan.width.tolist():
-            st = start[col : col + w, lo:hi]
-            np.add(leave[:w], travel[col : col + w], out=st)  # arrival
-            ww = wait[:w]
-            np.subtract(ready[col : col + w, None], st, out=ww)
-            np.maximum(ww, 0.0, out=ww)
+            st, ww = leg_many(
+                leave[:w], travel[col : col + w], ready[col : col + w, None], start[col : col + w, lo:hi], wait[:w]
+            )
             wait_sum[col : col + w] += ww.sum(axis=1)
             idle_chunk += ww.sum(axis=0)
-            st += ww  # service starts as early as the window allows: max(ready, arrival)
             np.add(st, stop_service[col : col + w], out=leave[:w])
             col += w
         if late_returns is not None:
             back = leave + travel[col:]
-            late_returns[lo:hi] = (back > data.due[0] + FEASIBILITY_TOL).sum(axis=0)
+            late_returns[lo:hi] = (back > data.due[0] + TOLERANCE).sum(axis=0)
 
     return _collect(data, evaluation, plan, start, wait_sum, idle, late_returns, ready, due, qs, distribution)
 
@@ -464,7 +462,7 @@ def _collect(
 ) -> SimulationResult:
     """Statistics of the ``(stops, samples)`` service starts; ``start`` is overwritten."""
     n_stops, samples = start.shape
-    late = start > (due + FEASIBILITY_TOL)[:, None]
+    late = start > (due + TOLERANCE)[:, None]
     late_per_customer = late.sum(axis=1)
     late_per_sample = late.sum(axis=0)
     if late_per_customer.any():
@@ -483,7 +481,7 @@ def _collect(
     mean_start = start.mean(axis=1)
     std_start = start.std(axis=1)
     promised = evaluation.service_start[plan.stops]
-    promise_kept = float(np.mean(start <= (promised + FEASIBILITY_TOL)[:, None]))
+    promise_kept = float(np.mean(start <= (promised + TOLERANCE)[:, None]))
     # Quantiles last: they partition `start` in place.
     q_start = np.quantile(start, qs, axis=1, overwrite_input=True) if qs else np.empty((0, n_stops))
 

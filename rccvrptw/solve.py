@@ -1,119 +1,215 @@
-"""``solve``: the one place that wires instance, method and options together."""
+"""``solve``: the one place that wires an instance, a method and its options together.
+
+Methods are registered in :mod:`rccvrptw.methods` (``enumerate``, ``milp``, ``bp``, ``hgs``);
+``method="auto"`` picks one for the instance (:func:`choose_method`). Options are checked
+against the chosen method's parameters: one that does not apply is an error, never ignored.
+Warm starts are resolved here, so that no solver imports another.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Iterable
 from typing import Any
 
 from rccvrptw.errors import InputError
-from rccvrptw.evaluate import Solution
+from rccvrptw.evaluate import Solution, evaluate
+from rccvrptw.methods import Context, Method, StoppingCriterion, get_method, method_names
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
+from rccvrptw.schedule import infeasibility_reasons
 
-__all__ = ["DEFAULT_FORMULATION", "METHODS", "solve"]
+__all__ = [
+    "AUTO_EXACT_LIMIT",
+    "AUTO_HEURISTIC_TIME_LIMIT",
+    "HGS_WARM_START_FROM",
+    "WARM_STARTS",
+    "choose_method",
+    "solve",
+]
 
 log = logging.getLogger(__name__)
 
-METHODS = ("milp", "enumerate", "hgs")
+#: ``auto`` tries to prove instances up to this many customers; beyond, it runs HGS.
+AUTO_EXACT_LIMIT = 150
+#: Seconds ``auto`` gives HGS when it is chosen and no time limit is set.
+AUTO_HEURISTIC_TIME_LIMIT = 60.0
+#: From this many customers on, ``warm_start="auto"`` starts exact methods from HGS, not from
+#: the insertion heuristic (which is then often several percent above the optimum).
+HGS_WARM_START_FROM = 40
 
-#: The MILP formulation used when none is named.
-DEFAULT_FORMULATION = "strong"
+#: Named sources of an initial plan (besides ``None`` and a :class:`Solution`).
+WARM_STARTS = ("auto", "construct", "hgs", "none")
+
+
+def choose_method(data: ProblemData) -> tuple[str, str]:
+    """The method ``auto`` uses for ``data``, and why.
+
+    Branch-and-price where it applies (nominal and box sets), the strong MILP where only it
+    does (a budget set), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic
+    search beyond, with a time limit.
+    """
+    n = data.num_customers
+    if n > AUTO_EXACT_LIMIT:
+        return "hgs", f"{n} customers: too large to prove, hybrid genetic search"
+    bp = get_method("bp")
+    reason = bp.supports(data)
+    if reason is None:
+        return "bp", "branch-and-price proves instances of this size and set"
+    return "milp", f"strong MILP ({reason})"
 
 
 def solve(
     data: ProblemData,
-    method: str = "milp",
+    method: str = "auto",
+    params: Any = None,
+    stop: StoppingCriterion | None = None,
     *,
-    formulation: str = DEFAULT_FORMULATION,
     time_limit: float | None = None,
-    gap: float = 1e-6,
-    threads: int | None = None,
-    log_output: bool = False,
-    solver: str = "highs",
-    initial_solution: Solution | Iterable[Iterable[int]] | None = None,
     warm_start: str | Solution | None = "auto",
-    **kwargs: Any,
+    initial_solution: Solution | Iterable[Iterable[int]] | None = None,
+    display: bool = False,
+    **options: Any,
 ) -> Result:
     """Solve an RCCVRPTW instance.
 
     Parameters
     ----------
     data
-        The instance (its ``epsilon``/``budget`` define the uncertainty set).
+        The instance; its ``uncertainty`` defines the set the plan must be robust to.
     method
-        ``"milp"`` (Pyomo model, HiGHS by default), ``"enumerate"`` (exact, tiny
-        instances only) or ``"hgs"`` (hybrid genetic search; options of
-        :func:`rccvrptw.hgs.solve_hgs` such as ``max_iterations``, ``seed`` go in ``**kwargs``).
-    formulation
-        MILP formulation name (see :data:`rccvrptw.milp.FORMULATIONS`).
+        ``"auto"`` (default: see :func:`choose_method`), ``"bp"`` (branch-and-price),
+        ``"milp"`` (a Pyomo model, HiGHS by default), ``"hgs"`` (hybrid genetic search) or
+        ``"enumerate"`` (tiny instances); any name registered with
+        :func:`rccvrptw.methods.register_method`.
+    params
+        The method's parameters object (e.g. :class:`rccvrptw.milp.MilpParams`); ``options``
+        override its fields.
+    stop
+        A stopping criterion (``rccvrptw.hgs.MaxIterations(...)`` etc.), for methods that
+        take one (HGS).
     time_limit
-        Seconds; ``None`` for no limit.
-    gap
-        Relative optimality gap for the MILP (default 1e-6).
-    threads
-        Solver threads.
-    log_output
-        Stream the solver's log.
-    solver
-        Any Pyomo solver name installed (default ``"highs"``).
-    initial_solution
-        A plan (internal customer indices) used as a MIP start.
+        Seconds for the whole solve (warm start included); ``None`` for no limit.
     warm_start
-        MILP start: ``"construct"`` (insertion heuristic), ``"hgs"``, ``None``/``"none"``,
-        a :class:`Solution`, or ``"auto"`` (default: construct for the strong model, none for
-        the seed model). ``initial_solution`` takes precedence.
+        Initial plan of a method that takes one: ``"auto"`` (default; the insertion heuristic,
+        or HGS from :data:`HGS_WARM_START_FROM` customers on; none for the seed MILP),
+        ``"construct"``, ``"hgs"``, ``"none"``/``None``, or a :class:`Solution`.
+    initial_solution
+        A plan (internal customer indices) to start from; takes precedence over ``warm_start``.
+    display
+        Report progress.
+    **options
+        Fields of the method's parameters (``formulation``, ``gap``, ``threads``, ``seed``,
+        ``max_iterations``...). An option the method does not have is an error.
 
     Returns
     -------
     Result
-        Status, objective, bound, gap, wall time and the evaluated plan.
+        Status, objective, bound, gap, wall time, the evaluated plan and typed
+        method information (``Result.info``).
 
-    References
-    ----------
-    The seed model follows the three-index MILP of the seed paper (DESIGN §2).
+    Raises
+    ------
+    InputError
+        For an unknown method or option, an option that does not apply, or an instance the
+        method cannot solve (the message says which method can).
     """
     if not isinstance(data, ProblemData):
         raise InputError(f"solve: expected ProblemData, got {type(data).__name__}")
-    if method not in METHODS:
-        raise InputError(f"method {method!r}: unknown; choose one of {', '.join(METHODS)}")
-    if time_limit is not None and not time_limit > 0:
+    if time_limit is not None and not (isinstance(time_limit, int | float) and time_limit > 0):
         raise InputError(f"time_limit: must be a positive number of seconds, got {time_limit!r}")
     t0 = time.perf_counter()
-    reasons = data.infeasibility_reasons()
-    if reasons:
+    note = ""
+    if method == "auto":
+        if params is not None or options:
+            given = sorted(options) + (["params"] if params is not None else [])
+            raise InputError(
+                f"option(s) {', '.join(given)} need an explicit method: method='auto' chooses its own; "
+                f"pass method= one of {', '.join(method_names())}"
+            )
+        method, note = choose_method(data)
+        if method == "hgs" and time_limit is None and stop is None:
+            time_limit = AUTO_HEURISTIC_TIME_LIMIT
+        log.info("auto: %s (%s)", method, note)
+    chosen = get_method(method)
+    method_params = chosen.make_params(params, **options)
+    _check_applicable(chosen, stop, warm_start, initial_solution)
+    reason = chosen.supports(data)
+    if reason is not None:
+        raise InputError(reason)
+    screened = infeasibility_reasons(data)
+    if screened:
         return Result(
             data=data,
             status="infeasible",
-            method=method,
-            formulation=formulation if method == "milp" else None,
+            method=chosen.name,
             runtime_s=time.perf_counter() - t0,
-            message="; ".join(reasons),
+            message="; ".join(screened),
         )
-    start = None
+    start, label = _initial_plan(data, chosen, method_params, warm_start, initial_solution, time_limit)
+    remaining = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))
+    ctx = Context.starting_now(remaining, initial_solution=start, warm_start=label, stop=stop, display=display)
+    result = chosen.run(data, method_params, ctx)
+    if result.solution is not None and result.evaluation is None:
+        result = dataclasses.replace(result, evaluation=evaluate(data, result.solution))
+    total = time.perf_counter() - t0
+    message = result.message if not note else (f"{result.message}; " if result.message else "") + f"auto: {note}"
+    return dataclasses.replace(result, runtime_s=max(result.runtime_s, total), message=message)
+
+
+def _check_applicable(
+    method: Method,
+    stop: StoppingCriterion | None,
+    warm_start: str | Solution | None,
+    initial_solution: Solution | Iterable[Iterable[int]] | None,
+) -> None:
+    if stop is not None and not method.accepts_stop:
+        raise InputError(f"stop: method {method.name!r} takes no stopping criterion; use time_limit")
+    if not method.accepts_initial_solution:
+        if initial_solution is not None:
+            raise InputError(f"initial_solution: method {method.name!r} does not start from a plan")
+        if warm_start not in ("auto", None, "none"):
+            raise InputError(f"warm_start: method {method.name!r} does not start from a plan")
+    if isinstance(warm_start, Solution) or warm_start is None:
+        return
+    if not isinstance(warm_start, str) or warm_start not in WARM_STARTS:
+        raise InputError(
+            f"warm_start {warm_start!r}: unknown; use one of {', '.join(repr(w) for w in WARM_STARTS)}, "
+            "None or a Solution"
+        )
+
+
+def _initial_plan(
+    data: ProblemData,
+    method: Method,
+    params: Any,
+    warm_start: str | Solution | None,
+    initial_solution: Solution | Iterable[Iterable[int]] | None,
+    time_limit: float | None,
+) -> tuple[Solution | None, str]:
+    """Resolve ``warm_start`` / ``initial_solution`` into a plan and a label for reports."""
+    if not method.accepts_initial_solution:
+        return None, "none"
     if initial_solution is not None:
-        start = initial_solution if isinstance(initial_solution, Solution) else Solution(initial_solution)
-    if method == "hgs":
-        from rccvrptw.hgs import solve_hgs
+        plan = initial_solution if isinstance(initial_solution, Solution) else Solution(initial_solution)
+        return plan, "given"
+    if isinstance(warm_start, Solution):
+        return warm_start, "given"
+    if warm_start is None or warm_start == "none":
+        return None, "none"
+    if warm_start == "auto":
+        if method.name == "hgs" or getattr(params, "formulation", None) == "seed":
+            return None, "none"  # HGS builds its own population; the seed model is kept as published
+        warm_start = "hgs" if data.num_customers >= HGS_WARM_START_FROM else "construct"
+    if warm_start == "construct":
+        from rccvrptw.construct import construct
 
-        return solve_hgs(data, time_limit=time_limit, initial_solution=start, **kwargs)
-    if method == "enumerate":
-        from rccvrptw.enumeration import solve_enumerate
-
-        if kwargs:
-            raise InputError(f"method 'enumerate': unknown option(s) {sorted(kwargs)}")
-        return solve_enumerate(data, time_limit=time_limit)
-    from rccvrptw.milp import MilpOptions, solve_milp
-
-    options = MilpOptions(
-        solver=solver,
-        time_limit=time_limit,
-        gap=gap,
-        threads=threads,
-        log=log_output,
-        solver_options=kwargs.pop("solver_options", None),
-    )
-    if kwargs:
-        raise InputError(f"method 'milp': unknown option(s) {sorted(kwargs)}")
-    return solve_milp(data, formulation, options, initial_solution=start, warm_start=warm_start)  # type: ignore[arg-type]
+        budget = 2.0 if time_limit is None else max(0.05, min(2.0, 0.1 * time_limit))
+        return construct(data, time_limit=budget), "construct"
+    hgs = get_method("hgs")
+    limit = 5.0 if time_limit is None else max(0.1, min(5.0, 0.1 * time_limit))
+    res = hgs.run(data, hgs.make_params(seed=0), Context.starting_now(limit))
+    plan = res.solution if res.solution is not None and res.is_feasible() else None
+    return plan, "hgs"

@@ -293,7 +293,7 @@ def from_fields(epsilon: ArrayLike | float = 0.0, budget: int | None = None) -> 
     """The set described by a deviation ``ε`` (scalar or matrix) and a budget ``Γ`` (``None``: box).
 
     This is what ``ProblemData(..., epsilon=..., budget=...)`` and ``data.replace(epsilon=...)``
-    mean: ``ε = 0`` everywhere or ``Γ = 0`` is :class:`Nominal`.
+    mean: ``Γ = 0``, or a box with ``ε = 0`` everywhere, is :class:`Nominal`.
     """
     if budget is not None and (
         isinstance(budget, bool)
@@ -312,13 +312,11 @@ def from_fields(epsilon: ArrayLike | float = 0.0, budget: int | None = None) -> 
         off = eps[~np.eye(eps.shape[0], dtype=bool)]
         if off.size and np.all(off == off[0]):
             eps = np.asarray(float(off[0]))
-    if (
-        budget == 0
-        or (eps.ndim == 0 and float(eps) == 0.0)
-        or (eps.ndim == 2 and np.all(np.isfinite(eps)) and not np.any(eps))
-    ):
-        if eps.ndim == 0 and not (math.isfinite(float(eps)) and float(eps) >= 0):
-            raise InputError(f"epsilon: must be a non-negative finite number, got {epsilon!r}")
+    if eps.ndim == 0 and not (math.isfinite(float(eps)) and float(eps) >= 0):
+        raise InputError(f"epsilon: must be a non-negative finite number, got {epsilon!r}")
+    zero = (eps.ndim == 0 and float(eps) == 0.0) or (eps.ndim == 2 and np.all(np.isfinite(eps)) and not np.any(eps))
+    # Γ = 0, or a box of zero width, is nominal; a budget of zero width keeps its Γ.
+    if budget == 0 or (zero and budget is None):
         return Nominal()
     value: float | FloatArray = float(eps) if eps.ndim == 0 else eps
     owner = "epsilon"
