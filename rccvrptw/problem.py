@@ -362,18 +362,18 @@ class ProblemData:
 
     @property
     def budget(self) -> int | None:
-        """``Γ`` of a budget set, ``None`` for the box, ``0`` when nominal."""
+        """``Γ`` of a budget set; ``None`` for a box or the nominal set."""
         return self.uncertainty.budget
 
     @property
     def is_nominal(self) -> bool:
         """True when no travel time can deviate (``ε = 0`` or ``Γ = 0``)."""
-        return bool(self.uncertainty.budget == 0 or not np.any(self._deviation))
+        return not np.any(self._deviation)
 
     @property
     def is_box(self) -> bool:
         """True for box uncertainty (no budget): the worst case is ``d̄ + ε`` on every arc."""
-        return self.uncertainty.budget is None and not self.is_nominal
+        return self.uncertainty.budget is None
 
     @property
     def worst_travel_time(self) -> FloatArray:

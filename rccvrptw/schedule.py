@@ -365,10 +365,11 @@ class Segment:
     """A stored one-layer suffix of a route, for O(1) re-use when its entry time shifts.
 
     ``count`` stops, ``latency`` of its service starts, ``leave`` from its last stop,
-    ``earliest_slack``: how much earlier it may be entered before a window's ready time binds
-    (``0`` when some stop waits), ``latest_slack``: how much later before a due time is
-    missed. Entering ``delta`` later (``−earliest_slack ≤ delta ≤ latest_slack``) shifts every
-    start by ``delta``: latency ``+ count·delta``, departure ``+ delta``.
+    ``earliest_slack``: how much earlier it may be entered before a window's ready time binds,
+    ``latest_slack``: how much later before a due time is missed, ``waits``: some stop waits
+    for its window. Without waiting, entering ``delta`` later (``−earliest_slack ≤ delta ≤
+    latest_slack``) shifts every start by ``delta``: latency ``+ count·delta``, departure
+    ``+ delta``. With waiting no O(1) rule holds (a later entry may be absorbed by the wait).
     """
 
     count: int
@@ -376,6 +377,7 @@ class Segment:
     leave: float
     earliest_slack: float
     latest_slack: float
+    waits: bool
 
     @classmethod
     def of(cls, tab: Tables, entry_leave: float, before: int, route: Sequence[int]) -> Segment:
@@ -394,11 +396,13 @@ class Segment:
             lat += start
             leave = start + float(tab.service[v])
             prev = v
-        return cls(len(route), lat, leave, max(0.0, early), late)
+        return cls(len(route), lat, leave, max(0.0, early), late, early < 0.0)
 
     def shifted(self, delta: float) -> tuple[float, float] | None:
         """``(latency, leave)`` when entered ``delta`` later, ``None`` where no O(1) rule holds."""
-        if not -self.earliest_slack <= delta <= self.latest_slack:
+        if delta == 0.0:
+            return self.latency, self.leave
+        if self.waits or not -self.earliest_slack <= delta <= self.latest_slack:
             return None
         return self.latency + self.count * delta, self.leave + delta
 

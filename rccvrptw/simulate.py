@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -323,7 +323,7 @@ def simulate(
     Parameters
     ----------
     data
-        The instance; its uncertainty set (``epsilon``, ``budget``) is the set sampled from.
+        The instance; its uncertainty set (``data.uncertainty``) is the set sampled from.
     solution
         The plan: a :class:`~rccvrptw.Solution` or routes of internal customer indices.
         Each route keeps its sequence; services start as early as the window allows.
@@ -367,9 +367,39 @@ def simulate(
     the set they never exceed the evaluator's worst case: a plan that is feasible for the set
     has no late customer in any sample.
     """
+    samples, qs = _check_options(samples, distribution, scale, quantiles)
+    rng = _as_generator(seed)
+    evaluation = evaluate(data, solution)
+    sol = evaluation.solution
+    if sol.num_routes == 0:
+        raise InputError("solution: no customer is visited; nothing to simulate")
+    if not evaluation.feasible:
+        _log.debug("simulating a plan that is not feasible for its set: %s", "; ".join(evaluation.reasons[:3]))
+    plan = _plan(sol, data.return_to_depot)
+    draw = _travel_sampler(data, plan, distribution, samples, scale, rng)
+    ready = data.ready[plan.stops]
+    due = data.due[plan.stops]
+    # Layout (stops or arcs, samples): every row is contiguous, so each step along the
+    # routes works on whole rows.
+    start = np.empty((len(plan.stops), samples))
+    wait_sum = np.zeros(len(plan.stops))
+    idle = np.zeros(samples)
+    late_returns = np.zeros(samples, dtype=np.int64) if plan.return_arcs else None
+    chunk = max(1, _CHUNK_VALUES // max(len(plan.arc_from), 1))
+    for lo in range(0, samples, chunk):
+        hi = min(samples, lo + chunk)
+        travel = draw(lo, hi)
+        back = _execute(data, plan, travel, start[:, lo:hi], wait_sum, idle[lo:hi])
+        if late_returns is not None:
+            late_returns[lo:hi] = (back > data.due[0] + TOLERANCE).sum(axis=0)
+    return _collect(data, evaluation, plan, start, wait_sum, idle, late_returns, ready, due, qs, distribution)
+
+
+def _check_options(
+    samples: int, distribution: object, scale: float, quantiles: Sequence[float]
+) -> tuple[int, list[float]]:
     if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 1:
         raise InputError(f"samples: expected a positive integer, got {samples!r}")
-    samples = int(samples)
     given = isinstance(distribution, pd.DataFrame | Mapping)
     if not given and not (isinstance(distribution, str) and distribution in DISTRIBUTIONS):
         raise InputError(
@@ -381,70 +411,65 @@ def simulate(
     qs = [float(q) for q in quantiles]
     if any(not 0 <= q <= 1 for q in qs):
         raise InputError(f"quantiles: each must be in [0, 1], got {list(quantiles)}")
-    rng = _as_generator(seed)
+    return int(samples), qs
 
-    evaluation = evaluate(data, solution)
-    sol = evaluation.solution
-    if sol.num_routes == 0:
-        raise InputError("solution: no customer is visited; nothing to simulate")
-    if not evaluation.feasible:
-        _log.debug("simulating a plan that is not feasible for its set: %s", "; ".join(evaluation.reasons[:3]))
-    plan = _plan(sol, data.return_to_depot)
-    n_stops = len(plan.stops)
+
+def _travel_sampler(
+    data: ProblemData,
+    plan: _Plan,
+    distribution: str | pd.DataFrame | Mapping[tuple[int, int], Any],
+    samples: int,
+    scale: float,
+    rng: np.random.Generator,
+) -> Callable[[int, int], FloatArray]:
+    """``draw(lo, hi)``: realised travel times ``(arcs of the plan, samples lo..hi)``."""
     n_arcs = len(plan.arc_from)
-    n_routes = len(plan.routes)
+    if isinstance(distribution, Mapping):
+        joint = _joint_samples(distribution, data, plan, samples)
+        return lambda lo, hi: joint[:, lo:hi]
+    if isinstance(distribution, pd.DataFrame):
+        table = _empirical_table(distribution, data, plan)
 
-    nominal = data.travel_time[plan.arc_from, plan.arc_to]
-    eps = data.deviation[plan.arc_from, plan.arc_to]
-    ready = data.ready[plan.stops]
-    due = data.due[plan.stops]
-    service = data.service_time
-    table = _empirical_table(distribution, data, plan) if isinstance(distribution, pd.DataFrame) else None
-    joint = _joint_samples(distribution, data, plan, samples) if isinstance(distribution, Mapping) else None
-    gamma = data.uncertainty.gamma if isinstance(data.uncertainty, Budget) else None
-    budget_scaling = gamma is not None and gamma > 0 and not given
-
-    # Layout (stops or arcs, samples): every row is contiguous, so each step along the
-    # routes works on whole rows.
-    start = np.empty((n_stops, samples))
-    wait_sum = np.zeros(n_stops)
-    idle = np.zeros(samples)
-    late_returns = np.zeros(samples, dtype=np.int64) if plan.return_arcs else None
-    stop_service = service[plan.stops][:, None]
-    chunk = max(1, _CHUNK_VALUES // max(n_arcs, 1))
-    for lo in range(0, samples, chunk):
-        hi = min(samples, lo + chunk)
-        size = hi - lo
-        if joint is not None:
-            travel = joint[:, lo:hi]
-        elif table is not None:
-            travel = np.empty((n_arcs, size))
+        def resample(lo: int, hi: int) -> FloatArray:
+            travel = np.empty((n_arcs, hi - lo))
             for a, obs in enumerate(table):
-                travel[a] = obs[rng.integers(0, len(obs), size)]
-        else:
-            travel = sample_deviations(rng, str(distribution), (n_arcs, size), scale)
-            if budget_scaling:
-                _scale_to_budget(travel, plan, float(gamma or 0))
-            travel *= eps[:, None]
-            travel += nominal[:, None]
-            np.maximum(travel, 0.0, out=travel)
-        leave = np.full((n_routes, size), float(service[0]))
-        wait = np.empty((n_routes, size))
-        idle_chunk = idle[lo:hi]
-        col = 0
-        for w in plan.width.tolist():
-            st, ww = leg_many(
-                leave[:w], travel[col : col + w], ready[col : col + w, None], start[col : col + w, lo:hi], wait[:w]
-            )
-            wait_sum[col : col + w] += ww.sum(axis=1)
-            idle_chunk += ww.sum(axis=0)
-            np.add(st, stop_service[col : col + w], out=leave[:w])
-            col += w
-        if late_returns is not None:
-            back = leave + travel[col:]
-            late_returns[lo:hi] = (back > data.due[0] + TOLERANCE).sum(axis=0)
+                travel[a] = obs[rng.integers(0, len(obs), hi - lo)]
+            return travel
 
-    return _collect(data, evaluation, plan, start, wait_sum, idle, late_returns, ready, due, qs, distribution)
+        return resample
+    nominal = data.travel_time[plan.arc_from, plan.arc_to][:, None]
+    eps = data.deviation[plan.arc_from, plan.arc_to][:, None]
+    gamma = data.uncertainty.gamma if isinstance(data.uncertainty, Budget) else None
+
+    def inside_the_set(lo: int, hi: int) -> FloatArray:
+        travel = sample_deviations(rng, str(distribution), (n_arcs, hi - lo), scale)
+        if gamma:
+            _scale_to_budget(travel, plan, float(gamma))
+        travel *= eps
+        travel += nominal
+        return np.maximum(travel, 0.0, out=travel)
+
+    return inside_the_set
+
+
+def _execute(
+    data: ProblemData, plan: _Plan, travel: FloatArray, start: FloatArray, wait_sum: FloatArray, idle: FloatArray
+) -> FloatArray:
+    """Run every route on sampled ``travel`` times: fills ``start``, adds waiting; returns the return times."""
+    service = data.service_time
+    ready = data.ready[plan.stops]
+    stop_service = service[plan.stops][:, None]
+    size = travel.shape[1]
+    leave = np.full((len(plan.routes), size), float(service[0]))
+    wait = np.empty((len(plan.routes), size))
+    col = 0
+    for w in plan.width.tolist():
+        st, ww = leg_many(leave[:w], travel[col : col + w], ready[col : col + w, None], start[col : col + w], wait[:w])
+        wait_sum[col : col + w] += ww.sum(axis=1)
+        idle += ww.sum(axis=0)
+        np.add(st, stop_service[col : col + w], out=leave[:w])
+        col += w
+    return leave + travel[col:] if plan.return_arcs else leave
 
 
 def _collect(

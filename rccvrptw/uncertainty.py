@@ -129,8 +129,8 @@ def _deviation_matrix(
 class Nominal:
     """No uncertainty: travel times are exactly ``d̄``."""
 
-    #: Deviating arcs per route: none.
-    budget: ClassVar[int | None] = 0
+    #: No budget (nothing deviates; as in a box of zero width).
+    budget: ClassVar[int | None] = None
 
     def deviation(self, data: ProblemData) -> FloatArray:
         """The all-zero deviation matrix."""
@@ -306,17 +306,10 @@ def from_fields(epsilon: ArrayLike | float = 0.0, budget: int | None = None) -> 
         eps = np.asarray(epsilon, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise InputError(f"epsilon: expected a number or a square matrix of numbers, got {epsilon!r}") from exc
-    if eps.ndim == 2 and eps.shape[0] == eps.shape[1]:
-        eps = eps.copy()
-        np.fill_diagonal(eps, 0.0)
-        off = eps[~np.eye(eps.shape[0], dtype=bool)]
-        if off.size and np.all(off == off[0]):
-            eps = np.asarray(float(off[0]))
     if eps.ndim == 0 and not (math.isfinite(float(eps)) and float(eps) >= 0):
         raise InputError(f"epsilon: must be a non-negative finite number, got {epsilon!r}")
-    zero = (eps.ndim == 0 and float(eps) == 0.0) or (eps.ndim == 2 and np.all(np.isfinite(eps)) and not np.any(eps))
-    # Γ = 0, or a box of zero width, is nominal; a budget of zero width keeps its Γ.
-    if budget == 0 or (zero and budget is None):
+    # Γ = 0, or a scalar box of zero width, is nominal (a matrix is checked against the instance first).
+    if budget == 0 or (eps.ndim == 0 and float(eps) == 0.0 and budget is None):
         return Nominal()
     value: float | FloatArray = float(eps) if eps.ndim == 0 else eps
     owner = "epsilon"

@@ -125,7 +125,7 @@ def calibrate_site(
 
     References
     ----------
-    The seed paper's field protocol (DESIGN §5): ten drives per edge and direction,
+    The seed paper's field protocol (`docs/robot_stack.md`): ten drives per edge and direction,
     nominal = mean, the observed deviations give ``ε``.
     """
     samples = drive_every_edge(site, nodes, repetitions=repetitions, seed=seed, config=config)

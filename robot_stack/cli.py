@@ -14,18 +14,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from rccvrptw.cli.common import nonnegative_int
+from rccvrptw.cli.arguments import nonnegative_int
+from rccvrptw.cli.runner import EXIT_OK, Parser, run_command
 from rccvrptw.errors import InputError
-from rccvrptw.io import atomic_write_text
+from rccvrptw.io.atomic import atomic_write_text
 
 __all__ = ["build_parser", "main"]
-
-EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 2, 3, 130
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
 def _repetitions(text: str) -> int:
@@ -47,9 +41,9 @@ def _length(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser."""
-    parser = _Parser(prog="robot-stack", description="Simulated field trials of the RMP 440 delivery robot.")
+    parser = Parser(prog="robot-stack", description="Simulated field trials of the RMP 440 delivery robot.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
 
     field = sub.add_parser(
         "field-trial",
@@ -149,8 +143,6 @@ def _vmm_trial(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``robot-stack`` console script; returns the exit code."""
-    from rccvrptw.cli import run_command
-
     return run_command(build_parser(), argv, "robot-stack")
 
 

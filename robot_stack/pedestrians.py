@@ -119,7 +119,7 @@ def path_distance(points: FloatArray, polyline: FloatArray) -> float:
 
 @dataclass(frozen=True)
 class PedestrianClassifier:
-    """The seed's rules (DESIGN §5).
+    """The seed's rules (`docs/robot_stack.md`).
 
     Attributes
     ----------

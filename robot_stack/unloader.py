@@ -45,7 +45,7 @@ class Parcel:
 
 @dataclass(frozen=True)
 class ConveyorParams:
-    """Limits and timing of the conveyor (DESIGN §5).
+    """Limits and timing of the conveyor (the seed paper's values, `docs/robot_stack.md`).
 
     Attributes
     ----------

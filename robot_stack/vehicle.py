@@ -26,7 +26,7 @@ __all__ = ["VehicleParams", "VehicleState", "pure_pursuit", "step"]
 
 @dataclass(frozen=True)
 class VehicleParams:
-    """Limits of the RMP 440 (DESIGN §5 for the speeds and payload; the rest are assumptions).
+    """Limits of the RMP 440 (the seed paper's speeds and payload, `docs/robot_stack.md`; the rest are assumptions).
 
     Attributes
     ----------

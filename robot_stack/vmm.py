@@ -4,7 +4,7 @@ Every metre of travel the robot scans the ground ahead with its LiDAR (here: a s
 point cloud of the surface), fits the ground plane with RANSAC, and measures the roughness of
 each 1 m × 1 m cell as the mean point-to-plane distance of its points. The cells 2 m ahead
 decide the speed factor β applied to the navigation speed: roughness below 5 cm is smooth
-(β = 1), 5–20 cm moderate (β = 0.75), above 20 cm rough (β = 0.5) — DESIGN §5.
+(β = 1), 5–20 cm moderate (β = 0.75), above 20 cm rough (β = 0.5), as in the seed paper (`docs/robot_stack.md`).
 
 A simple vibration model stands in for the IMU: the vertical acceleration of a rigid body
 driving over a random height profile of standard deviation ``σ`` and correlation length
@@ -47,7 +47,7 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class VMMParams:
-    """Settings of the vibration monitoring module (thresholds and β from DESIGN §5).
+    """Settings of the vibration monitoring module (thresholds and β from the seed paper, `docs/robot_stack.md`).
 
     Attributes
     ----------

@@ -64,7 +64,7 @@ def test_refuses_large_instances() -> None:
     d = ProblemData(
         travel_time=np.ones((n + 1, n + 1)), ready=[0] * (n + 1), due=[99] * (n + 1), capacity=n, vehicles=1
     )
-    with pytest.raises(InputError, match="use method='milp' or 'hgs'"):
+    with pytest.raises(InputError, match="use method='bp', 'milp' or 'hgs'"):
         solve(d, "enumerate")
 
 

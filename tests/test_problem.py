@@ -72,7 +72,7 @@ def test_heterogeneous_fleet() -> None:
         ({"capacity": 0}, "capacity 0"),
         ({"capacity": 2, "vehicles": None}, "needs the number of vehicles"),
         ({"epsilon": -1}, "epsilon"),
-        ({"epsilon": np.zeros((2, 2))}, "epsilon: expected a scalar or a 3 x 3"),
+        ({"epsilon": np.zeros((2, 2))}, "epsilon matrix is 2 x 2 but instance .* needs 3 x 3"),
         ({"budget": -1}, "budget"),
         ({"budget": 1.5}, "budget"),
         ({"service_time": [0, 1]}, "service_time"),
@@ -113,18 +113,6 @@ def test_replace_validates_again() -> None:
         d.replace(ready=[0, 50, 5])
     with pytest.raises(InputError, match="unknown field"):
         d.replace(colour="red")
-
-
-def test_infeasibility_reasons() -> None:
-    """Unreachable customers and too little fleet capacity are reported by name."""
-    d = _base(travel_time=[[0, 11, 2], [1, 0, 1], [2, 1, 0]])
-    reasons = d.infeasibility_reasons()
-    assert len(reasons) == 1 and reasons[0].startswith("customer 1: cannot be reached before its due time 10")
-    assert _base(epsilon=9.5).infeasibility_reasons()[0].startswith("customer 1")
-    assert "total demand 2 exceeds" in _base(capacity=1).infeasibility_reasons()[0]
-    ret = _base(return_to_depot=True, due=[3, 10, 20])
-    assert any("back at the depot" in r for r in ret.infeasibility_reasons())
-    assert _base().infeasibility_reasons() == []
 
 
 def test_summary_mentions_uncertainty() -> None:

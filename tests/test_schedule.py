@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from rccvrptw import ProblemData, evaluate_route
 from rccvrptw import schedule as S
 from rccvrptw import schedule_jit as J
+from rccvrptw.schedule import infeasibility_reasons
 from tests.strategies import tiny_instances
 
 
@@ -177,3 +178,23 @@ def test_tables_are_cached_and_read_only() -> None:
     tab = S.tables(data)
     assert S.tables(data) is tab
     assert not tab.base.flags.writeable
+
+
+def _base(**kw: object) -> ProblemData:
+    args: dict[str, object] = dict(
+        travel_time=[[0, 1, 2], [1, 0, 1], [2, 1, 0]], ready=[0, 0, 5], due=[100, 10, 20], capacity=2, vehicles=1
+    )
+    args.update(kw)
+    return ProblemData(**args)  # type: ignore[arg-type]
+
+
+def test_infeasibility_reasons() -> None:
+    """Unreachable customers and too little fleet capacity are reported by name."""
+    d = _base(travel_time=[[0, 11, 2], [1, 0, 1], [2, 1, 0]])
+    reasons = infeasibility_reasons(d)
+    assert len(reasons) == 1 and reasons[0].startswith("customer 1: cannot be reached before its due time 10")
+    assert infeasibility_reasons(_base(epsilon=9.5))[0].startswith("customer 1")
+    assert "total demand 2 exceeds" in infeasibility_reasons(_base(capacity=1))[0]
+    ret = _base(return_to_depot=True, due=[3, 10, 20])
+    assert any("back at the depot" in r for r in infeasibility_reasons(ret))
+    assert infeasibility_reasons(_base()) == []
