@@ -9,8 +9,10 @@ from rccvrptw.calibration import Calibration, calibrate
 from rccvrptw.errors import EvaluationMismatchError, InputError, InstanceFormatError
 from rccvrptw.evaluate import Evaluation, RouteSchedule, Solution, evaluate, evaluate_route
 from rccvrptw.io import read_instance, read_solution, write_json, write_solution
+from rccvrptw.methods import Method, method_names, register_method
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
+from rccvrptw.schedule import Prefix, Tables, infeasibility_reasons, tables
 from rccvrptw.simulate import SimulationResult, simulate
 from rccvrptw.solve import solve
 from rccvrptw.uncertainty import Box, Budget, Nominal, UncertaintySet
@@ -23,20 +25,27 @@ __all__ = [
     "EvaluationMismatchError",
     "InputError",
     "InstanceFormatError",
+    "Method",
     "Nominal",
+    "Prefix",
     "ProblemData",
     "Result",
     "RouteSchedule",
     "SimulationResult",
     "Solution",
+    "Tables",
     "UncertaintySet",
     "calibrate",
     "evaluate",
     "evaluate_route",
+    "infeasibility_reasons",
+    "method_names",
     "read_instance",
     "read_solution",
+    "register_method",
     "simulate",
     "solve",
+    "tables",
     "write_json",
     "write_solution",
 ]

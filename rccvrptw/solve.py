@@ -53,12 +53,12 @@ def choose_method(data: ProblemData) -> tuple[str, str]:
     """
     n = data.num_customers
     if n > AUTO_EXACT_LIMIT:
-        return "hgs", f"{n} customers: too large to prove, hybrid genetic search"
+        return "hgs", f"{n} customers, beyond the exact methods' {AUTO_EXACT_LIMIT}: hybrid genetic search"
     bp = get_method("bp")
     reason = bp.supports(data)
     if reason is None:
-        return "bp", "branch-and-price proves instances of this size and set"
-    return "milp", f"strong MILP ({reason})"
+        return "bp", f"branch-and-price ({n} customers, {data.uncertainty.describe()} set)"
+    return "milp", f"strong MILP, since branch-and-price does not apply: {reason}"
 
 
 def solve(
@@ -155,7 +155,7 @@ def solve(
     if result.solution is not None and result.evaluation is None:
         result = dataclasses.replace(result, evaluation=evaluate(data, result.solution))
     total = time.perf_counter() - t0
-    message = result.message if not note else (f"{result.message}; " if result.message else "") + f"auto: {note}"
+    message = result.message if not note else (f"{result.message}; " if result.message else "") + f"auto chose {note}"
     return dataclasses.replace(result, runtime_s=max(result.runtime_s, total), message=message)
 
 

@@ -17,34 +17,41 @@ evaluations per second, peak memory.
 
 from __future__ import annotations
 
-import argparse
-import csv
 import logging
 import math
 import resource
-import statistics
-import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
-from rccvrptw.bench.results import ResultsWriter
+from rccvrptw.bench.instances import Folder, read_solomon, solomon_fleet
+from rccvrptw.bench.results import ResultsWriter, as_frame, records
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 
 __all__ = [
+    "EXACT_PARTS",
     "LARGE_COLUMNS",
     "MILP_COLUMNS",
     "SOLOMON_COLUMNS",
+    "SOLOMON_SOLVERS",
     "exact_cases",
+    "hgs_vs_milp",
+    "hgs_vs_milp_table",
     "large_instance",
-    "register",
+    "large_study",
+    "load_optima",
+    "reference_optimum",
     "solomon_cases",
+    "solomon_study",
+    "solomon_table",
     "solve_ortools",
+    "summarize_hgs_vs_milp",
+    "summarize_solomon",
 ]
 
 log = logging.getLogger(__name__)
@@ -114,122 +121,143 @@ LARGE_KEY = ("instance", "seed", "time_limit")
 MATCH_TOL = 1e-6
 
 
-def _repo_dir(*parts: str) -> Path:
-    here = Path(__file__).resolve().parents[2].joinpath(*parts)
-    return here if here.is_dir() else Path(*parts)
-
-
-def _csv_list(kind: Callable[[str], Any], name: str) -> Callable[[str], list[Any]]:
-    def parse(text: str) -> list[Any]:
-        try:
-            return [kind(t) for t in text.split(",") if t.strip()]
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}: expected a comma-separated list, got {text!r}") from None
-
-    return parse
+#: Parts of the exact studies: the paper's synthetic study, its five RC2 instances, all 30.
+EXACT_PARTS = ("A", "B", "rc2")
 
 
 def _num(x: Any) -> float:
     try:
-        v = float(x)
+        return float(x)
     except (TypeError, ValueError):
         return math.nan
-    return v
+
+
+def _hgs_info(result: Result, *names: str) -> dict[str, Any]:
+    """Fields of the run's :class:`~rccvrptw.hgs.HgsInfo` (``None`` without one, e.g. screened out)."""
+    info = result.info
+    return {name: None if info is None else getattr(info, name) for name in names}
 
 
 # ---------------------------------------------------------------------- hgs-vs-milp
 
 
-def exact_cases(parts: Sequence[str], *, seeds_a: int = 10) -> Iterator[tuple[str, ProblemData]]:
-    """Instances of the exact studies: ``A`` (synthetic n=11), ``B`` (paper's RC2), ``rc2`` (all 30)."""
+def exact_cases(
+    parts: Sequence[str], *, seeds_a: int = 10, directory: Folder | None = None
+) -> Iterator[tuple[str, ProblemData]]:
+    """``(part, instance)`` of the exact studies: ``A`` (synthetic n=11), ``B`` (paper's RC2), ``rc2`` (all 30)."""
     from rccvrptw.bench.paper import PAPER_RC2, paper_cases, rc2_cases
 
+    unknown = [p for p in parts if p not in EXACT_PARTS]
+    if unknown:
+        raise InputError(f"parts: unknown {', '.join(map(repr, unknown))}; choose from {', '.join(EXACT_PARTS)}")
     for part in parts:
         if part == "A":
             for case in paper_cases(seeds=seeds_a):
                 yield "A", case.data
         elif part == "B":
-            for case in rc2_cases(PAPER_RC2):
+            for case in rc2_cases(PAPER_RC2, directory=directory):
                 yield "B", case.data
-        elif part == "rc2":
-            for case in rc2_cases(study="rc2"):
-                yield "rc2", case.data
         else:
-            raise InputError(f"--parts: unknown part {part!r}; choose from A, B, rc2")
+            for case in rc2_cases(directory=directory, study="rc2"):
+                yield "rc2", case.data
 
 
-def _reference(data: ProblemData, formulation: str, milp_time_limit: float) -> tuple[str, float, float]:
-    """(method, proven optimum or nan, seconds)."""
+def reference_optimum(data: ProblemData, *, milp_time_limit: float = 120.0) -> tuple[str, float, float]:
+    """``(method, proven optimum or NaN, seconds)``: enumeration up to 8 customers, else the strong MILP."""
+    import time
+
     from rccvrptw.enumeration import MAX_ENUMERATION_CUSTOMERS
     from rccvrptw.solve import solve
 
     t0 = time.perf_counter()
     if data.num_customers <= min(8, MAX_ENUMERATION_CUSTOMERS):
-        res = solve(data, "enumerate")
-        method = "enumerate"
+        method, res = "enumerate", solve(data, "enumerate")
     else:
-        res = solve(data, "milp", formulation=formulation, time_limit=milp_time_limit, warm_start="none")
-        method = f"milp-{formulation}"
+        method = "milp-strong"
+        res = solve(data, "milp", formulation="strong", time_limit=milp_time_limit, warm_start="none")
     value = res.objective if res.status == "optimal" and res.objective is not None else math.nan
     return method, float(value), time.perf_counter() - t0
 
 
-def _load_optima(path: str) -> dict[tuple[str, float], float]:
-    """Proven optima from a ``bench paper``/``bench rc2`` CSV (gap ≤ 1e-6), by (instance, ε)."""
-    out: dict[tuple[str, float], float] = {}
-    with open(path, newline="", encoding="utf-8") as fh:
-        for row in csv.DictReader(fh):
-            gap = _num(row.get("gap"))
-            obj = _num(row.get("objective"))
-            proven = row.get("status") == "optimal" or (math.isfinite(gap) and gap <= 1e-6)
-            if proven and math.isfinite(obj):
-                key = (str(row.get("instance")), _num(row.get("epsilon")))
-                out[key] = min(obj, out.get(key, math.inf))
-    return out
+def load_optima(path: str) -> dict[tuple[str, float], float]:
+    """Proven optima from a ``bench paper``/``bench rc2`` CSV (status optimal or gap ≤ 1e-6), by (instance, ε)."""
+    frame = as_frame(pd.read_csv(path, dtype={"instance": str}), numeric=("gap", "objective", "epsilon"))
+    proven = (frame["status"] == "optimal") | (frame["gap"] <= MATCH_TOL)
+    best = frame[proven & frame["objective"].notna()].groupby(["instance", "epsilon"])["objective"].min()
+    return {(str(r["instance"]), float(r["epsilon"])): float(r["objective"]) for r in records(best.to_frame())}
 
 
-def run_hgs_vs_milp(args: argparse.Namespace) -> int:
-    """Run the hgs-vs-milp study; returns the exit code."""
-    from rccvrptw.hgs import solve_hgs
-    from rccvrptw.milp import FORMULATIONS
+def _relative(objective: float | None, reference: float) -> float:
+    if objective is None:
+        return math.nan
+    if reference == 0:
+        return 0.0 if objective == 0 else math.nan
+    return (objective - reference) / abs(reference) if math.isfinite(reference) else math.nan
 
-    formulation = "strong" if "strong" in FORMULATIONS else "seed"
-    optima = _load_optima(args.optima) if args.optima else {}
-    writer = ResultsWriter(args.output, MILP_COLUMNS, MILP_KEY, resume=args.resume)
+
+def hgs_vs_milp(
+    cases: Iterable[tuple[str, ProblemData]],
+    *,
+    epsilons: Sequence[float] = (0.0, 5.0),
+    seeds: int = 5,
+    time_limit: float = 2.0,
+    max_no_improvement: int = 1000,
+    milp_time_limit: float = 120.0,
+    optima: dict[tuple[str, float], float] | None = None,
+    instances: Sequence[str] | None = None,
+    writer: ResultsWriter | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+) -> pd.DataFrame:
+    """HGS with seeds ``0..seeds-1`` against the proven optimum of every case at every ``ε``.
+
+    Parameters
+    ----------
+    cases
+        ``(part, instance)`` pairs (:func:`exact_cases`).
+    epsilons
+        Box deviations.
+    seeds, time_limit, max_no_improvement
+        HGS runs per instance and their stopping criteria.
+    milp_time_limit
+        Seconds of the reference MILP (only proven optima count).
+    optima
+        Known optima by ``(instance, ε)`` (:func:`load_optima`), used instead of solving.
+    instances
+        Only these instance names.
+    writer, progress
+        Rows already written are skipped; new rows are appended and reported at once.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows run now, columns :data:`MILP_COLUMNS`.
+    """
+    from rccvrptw.solve import solve
+
+    optima = optima or {}
+    rows: list[dict[str, Any]] = []
     seen: set[tuple[str, str, float]] = set()
-    for study, base in exact_cases(args.parts, seeds_a=args.paper_seeds):
-        for eps in args.epsilons:
-            if args.instances and base.name not in args.instances:
-                continue
-            if (study, base.name, eps) in seen:
+    for study, base in cases:
+        for eps in epsilons:
+            if (instances and base.name not in instances) or (study, base.name, eps) in seen:
                 continue
             seen.add((study, base.name, eps))
             data = base.replace(epsilon=eps)
-            if all(
-                writer.done(study=study, instance=data.name, vehicles=data.num_vehicles, epsilon=eps, seed=s)
-                for s in range(args.seeds)
-            ):
+            key = dict(study=study, instance=data.name, vehicles=data.num_vehicles, epsilon=eps)
+            todo = [s for s in range(seeds) if writer is None or not writer.done(**key, seed=s)]
+            if not todo:
                 continue
             if (data.name, eps) in optima:
                 method, ref, ref_t = "csv", optima[(data.name, eps)], math.nan
             else:
-                method, ref, ref_t = _reference(data, formulation, args.milp_time_limit)
-            for seed in range(args.seeds):
-                if writer.done(study=study, instance=data.name, vehicles=data.num_vehicles, epsilon=eps, seed=seed):
-                    continue
-                res = solve_hgs(data, time_limit=args.time_limit, max_no_improvement=args.no_improvement, seed=seed)
-                rel = (
-                    (res.objective - ref) / abs(ref)
-                    if res.objective is not None and math.isfinite(ref) and ref
-                    else (0.0 if res.objective is not None and ref == 0 else math.nan)
-                )
+                method, ref, ref_t = reference_optimum(data, milp_time_limit=milp_time_limit)
+            for seed in todo:
+                res = solve(data, "hgs", time_limit=time_limit, max_no_improvement=max_no_improvement, seed=seed)
+                rel = _relative(res.objective, ref)
                 row = {
-                    "study": study,
-                    "instance": data.name,
+                    **key,
                     "n": data.num_customers,
-                    "vehicles": data.num_vehicles,
                     "capacity": float(data.capacity.max()),
-                    "epsilon": eps,
                     "reference_method": method,
                     "reference": ref,
                     "reference_runtime_s": ref_t,
@@ -238,38 +266,42 @@ def run_hgs_vs_milp(args: argparse.Namespace) -> int:
                     "objective": res.objective,
                     "rel_diff": rel,
                     "matched": bool(math.isfinite(rel) and rel <= MATCH_TOL),
-                    "time_to_best_s": res.extra.get("time_to_best_s"),
                     "runtime_s": res.runtime_s,
-                    "iterations": res.extra.get("iterations"),
-                    "compile_s": res.extra.get("compile_s"),
+                    **_hgs_info(res, "time_to_best_s", "iterations", "compile_s"),
                 }
-                writer.write(row)
-                if not args.quiet:
-                    print(
-                        f"{study:4} {data.name:24} eps={eps:<4g} seed={seed} ref={ref:.4f} "
-                        f"hgs={res.objective if res.objective is not None else float('nan'):.4f} "
-                        f"t_best={_num(row['time_to_best_s']):.3f}s",
-                        flush=True,
-                    )
-    print(summarize_hgs_vs_milp(writer.rows()))
-    return 0
+                if writer is not None:
+                    writer.write(row)
+                rows.append(row)
+                if progress:
+                    progress(row)
+    return pd.DataFrame(rows, columns=list(MILP_COLUMNS))
 
 
-def summarize_hgs_vs_milp(rows: Sequence[dict[str, Any]]) -> str:
-    """Table per study: runs with a proven reference, matched share, time to best (median, max)."""
+def hgs_vs_milp_table(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> pd.DataFrame:
+    """Per study and ε: runs, runs with a proven reference, matched, worst relative difference,
+    median and max time to the best plan of the matched runs."""
+    frame = as_frame(rows, numeric=("epsilon", "reference", "rel_diff", "time_to_best_s"))
+    frame["proven"] = np.isfinite(frame["reference"])
+    frame["matched"] = frame["proven"] & (frame["matched"].astype(str) == "True")
+    frame["rel_proven"] = frame["rel_diff"].where(frame["proven"])
+    frame["t_best"] = frame["time_to_best_s"].where(frame["matched"])
+    return frame.groupby(["study", "epsilon"]).agg(
+        runs=("proven", "size"),
+        proven=("proven", "sum"),
+        matched=("matched", "sum"),
+        worst_rel_diff=("rel_proven", "max"),
+        t_best_median_s=("t_best", "median"),
+        t_best_max_s=("t_best", "max"),
+    )
+
+
+def summarize_hgs_vs_milp(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> str:
+    """:func:`hgs_vs_milp_table` as text."""
     lines = ["study   eps  runs  proven  matched  worst_rel_diff  t_best_median_s  t_best_max_s"]
-    groups: dict[tuple[str, float], list[dict[str, Any]]] = {}
-    for r in rows:
-        groups.setdefault((str(r["study"]), _num(r["epsilon"])), []).append(r)
-    for (study, eps), rs in sorted(groups.items()):
-        proven = [r for r in rs if math.isfinite(_num(r["reference"]))]
-        matched = [r for r in proven if str(r["matched"]) == "True"]
-        rels = [_num(r["rel_diff"]) for r in proven if math.isfinite(_num(r["rel_diff"]))]
-        tb = [_num(r["time_to_best_s"]) for r in matched if math.isfinite(_num(r["time_to_best_s"]))]
+    for r in records(hgs_vs_milp_table(rows)):
         lines.append(
-            f"{study:6} {eps:4g} {len(rs):5d} {len(proven):7d} {len(matched):8d} "
-            f"{(max(rels) if rels else math.nan):15.3e} "
-            f"{(statistics.median(tb) if tb else math.nan):16.3f} {(max(tb) if tb else math.nan):13.3f}"
+            f"{r['study']:6} {r['epsilon']:4g} {int(r['runs']):5d} {int(r['proven']):7d} {int(r['matched']):8d} "
+            f"{r['worst_rel_diff']:15.3e} {r['t_best_median_s']:16.3f} {r['t_best_max_s']:13.3f}"
         )
     return "\n".join(lines)
 
@@ -277,21 +309,15 @@ def summarize_hgs_vs_milp(rows: Sequence[dict[str, Any]]) -> str:
 # ---------------------------------------------------------------------- solomon
 
 
-def solomon_cases(names: Iterable[str] | None = None, *, directory: str | Path | None = None) -> Iterator[ProblemData]:
-    """Solomon instances with the fleet of their best-known VRPTW solution (``vehicles`` column)."""
-    from rccvrptw.io import read_instance
-
-    folder = Path(directory) if directory is not None else _repo_dir("benchmarks", "solomon")
-    table = folder / "vrptw_bks_distance_lkh3_x10.csv"
-    if not table.is_file():
-        raise InputError(f"{table}: not found; point --data-dir at the folder of the Solomon files and that CSV")
-    with table.open(newline="", encoding="utf-8") as fh:
-        fleet = {row["instance"].upper(): int(row["vehicles"]) for row in csv.DictReader(fh)}
+def solomon_cases(names: Iterable[str] | None = None, *, directory: Folder | None = None) -> Iterator[ProblemData]:
+    """Solomon instances with the fleet of their best-known VRPTW solution (default: all 56, bundled)."""
+    fleet = solomon_fleet(directory)
     wanted = [n.upper() for n in names] if names else sorted(fleet)
+    unknown = [n for n in wanted if n not in fleet]
+    if unknown:
+        raise InputError(f"instances: {', '.join(unknown)} not in the Solomon fleet table; choose e.g. C101, RC208")
     for name in wanted:
-        if name not in fleet:
-            raise InputError(f"--instances: {name} is not in {table.name}")
-        yield read_instance(folder / f"{name}.txt", vehicles=fleet[name])
+        yield read_solomon(name, vehicles=fleet[name], directory=directory)
 
 
 def solve_ortools(data: ProblemData, time_limit: float, *, scale: float = 100.0) -> Result:
@@ -311,6 +337,8 @@ def solve_ortools(data: ProblemData, time_limit: float, *, scale: float = 100.0)
     InputError
         If OR-Tools is not installed (``pip install 'rccvrptw[bench]'``) or ``data`` has a budget.
     """
+    import time
+
     try:
         from ortools.constraint_solver import pywrapcp, routing_enums_pb2
     except ImportError:  # pragma: no cover - depends on the environment
@@ -393,80 +421,84 @@ def solve_ortools(data: ProblemData, time_limit: float, *, scale: float = 100.0)
     )
 
 
-def run_solomon(args: argparse.Namespace) -> int:
-    """Run the solomon study; returns the exit code."""
-    from rccvrptw.hgs import solve_hgs
+#: Solvers of the solomon study.
+SOLOMON_SOLVERS = ("hgs", "ortools")
 
-    writer = ResultsWriter(args.output, SOLOMON_COLUMNS, SOLOMON_KEY, resume=args.resume)
-    for data in solomon_cases(args.instances, directory=args.data_dir):
-        for solver in args.solvers:
-            if solver not in ("hgs", "ortools"):
-                raise InputError(f"--solvers: unknown solver {solver!r}; choose hgs, ortools")
-            seed = args.seed
-            if writer.done(instance=data.name, solver=solver, seed=seed, time_limit=args.time_limit):
+
+def solomon_study(
+    cases: Iterable[ProblemData],
+    *,
+    solvers: Sequence[str] = SOLOMON_SOLVERS,
+    time_limit: float = 60.0,
+    seed: int = 0,
+    writer: ResultsWriter | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+) -> pd.DataFrame:
+    """HGS and OR-Tools on every case with the same time limit: one row per instance and solver.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows run now, columns :data:`SOLOMON_COLUMNS`.
+    """
+    from rccvrptw.solve import solve
+
+    unknown = [s for s in solvers if s not in SOLOMON_SOLVERS]
+    if unknown:
+        raise InputError(f"solvers: unknown {', '.join(map(repr, unknown))}; choose from {', '.join(SOLOMON_SOLVERS)}")
+    rows: list[dict[str, Any]] = []
+    for data in cases:
+        for solver in solvers:
+            key = dict(instance=data.name, solver=solver, seed=seed, time_limit=time_limit)
+            if writer is not None and writer.done(**key):
                 continue
             if solver == "hgs":
-                res = solve_hgs(data, time_limit=args.time_limit, seed=seed)
+                res = solve(data, "hgs", time_limit=time_limit, seed=seed)
+                info = _hgs_info(res, "iterations", "move_evaluations_per_s", "compile_s")
             else:
-                res = solve_ortools(data, args.time_limit)
+                res, info = solve_ortools(data, time_limit), {}
             row = {
-                "instance": data.name,
+                **key,
                 "n": data.num_customers,
                 "vehicles": data.num_vehicles,
                 "capacity": float(data.capacity.max()),
-                "solver": solver,
-                "seed": seed,
-                "time_limit": args.time_limit,
                 "status": res.status,
                 "objective": res.objective,
-                "routes": len(res.solution.routes) if res.solution is not None else "",
+                "routes": len(res.solution.routes) if res.solution is not None else None,
                 "runtime_s": res.runtime_s,
-                "iterations": res.extra.get("iterations"),
-                "move_evaluations_per_s": res.extra.get("move_evaluations_per_s"),
-                "compile_s": res.extra.get("compile_s"),
+                **info,
             }
-            writer.write(row)
-            if not args.quiet:
-                obj = res.objective if res.objective is not None else math.nan
-                print(f"{data.name:6} {solver:8} {res.status:12} {obj:12.2f} {res.runtime_s:7.1f}s", flush=True)
-    print(summarize_solomon(writer.rows()))
-    return 0
+            if writer is not None:
+                writer.write(row)
+            rows.append(row)
+            if progress:
+                progress(row)
+    return pd.DataFrame(rows, columns=list(SOLOMON_COLUMNS))
 
 
-def summarize_solomon(rows: Sequence[dict[str, Any]]) -> str:
+def solomon_table(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> pd.DataFrame:
+    """Per instance: the objective of each solver and ``rel_diff = (hgs − ortools) / ortools``."""
+    frame = as_frame(rows, numeric=("objective",))
+    table = frame.groupby(["instance", "solver"])["objective"].min().unstack("solver")
+    table = table.reindex(columns=list(SOLOMON_SOLVERS))
+    table["rel_diff"] = (table["hgs"] - table["ortools"]) / table["ortools"].where(table["ortools"] != 0)
+    return table
+
+
+def summarize_solomon(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> str:
     """Per instance HGS vs OR-Tools, then: HGS better on how many, median and worst relative difference."""
-    by: dict[str, dict[str, float]] = {}
-    for r in rows:
-        by.setdefault(str(r["instance"]), {})[str(r["solver"])] = _num(r["objective"])
+    table = solomon_table(rows)
     lines = ["instance        hgs      ortools   rel_diff (hgs-ortools)/ortools"]
-    rels: list[float] = []
-    better = both = 0
-    for name in sorted(by):
-        h, o = by[name].get("hgs", math.nan), by[name].get("ortools", math.nan)
-        rel = (h - o) / o if math.isfinite(h) and math.isfinite(o) and o else math.nan
-        if math.isfinite(rel):
-            rels.append(rel)
-            both += 1
-            better += rel < 0
-        lines.append(f"{name:8} {h:12.2f} {o:12.2f} {rel:+10.4%}")
-    hgs_only = sum(
-        1
-        for v in by.values()
-        if math.isfinite(v.get("hgs", math.nan)) and not math.isfinite(v.get("ortools", math.nan))
-    )
-    ort_only = sum(
-        1
-        for v in by.values()
-        if math.isfinite(v.get("ortools", math.nan)) and not math.isfinite(v.get("hgs", math.nan))
-    )
+    for r in records(table):
+        lines.append(f"{r['instance']:8} {r['hgs']:12.2f} {r['ortools']:12.2f} {r['rel_diff']:+10.4%}")
+    rel = table["rel_diff"].dropna()
+    hgs_ok, ort_ok = table["hgs"].notna(), table["ortools"].notna()
     lines.append(
-        f"instances {len(by)}; both feasible {both}; HGS better on {better}; "
-        f"feasible only for HGS {hgs_only}, only for OR-Tools {ort_only}"
+        f"instances {len(table)}; both feasible {len(rel)}; HGS better on {int((rel < 0).sum())}; "
+        f"feasible only for HGS {int((hgs_ok & ~ort_ok).sum())}, only for OR-Tools {int((ort_ok & ~hgs_ok).sum())}"
     )
-    if rels:
-        lines.append(
-            f"relative difference: median {statistics.median(rels):+.4%}, worst {max(rels):+.4%}, best {min(rels):+.4%}"
-        )
+    if len(rel):
+        lines.append(f"relative difference: median {rel.median():+.4%}, worst {rel.max():+.4%}, best {rel.min():+.4%}")
     return "\n".join(lines)
 
 
@@ -497,107 +529,60 @@ def large_instance(n: int = 1000, *, seed: int = 0, vehicles: int | None = None)
     )
 
 
-def run_large(args: argparse.Namespace) -> int:
-    """Run the large study; returns the exit code."""
-    from rccvrptw.hgs import compile_kernels, solve_hgs
+def large_study(
+    *,
+    customers: int = 1000,
+    instance_seed: int = 0,
+    seed: int = 0,
+    time_limit: float = 120.0,
+    min_pop_size: int = 10,
+    writer: ResultsWriter | None = None,
+) -> pd.DataFrame:
+    """HGS on :func:`large_instance`: feasibility, iteration rate, move evaluations per second, peak memory.
 
+    The kernels are compiled first (``compile_s``), so the time limit is all search. The
+    population is smaller than the default (μ = ``min_pop_size``, λ = 2μ, initial population μ):
+    one local search takes seconds at this size.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row (none when ``writer`` has it already), columns :data:`LARGE_COLUMNS`.
+    """
+    from rccvrptw.hgs import compile_kernels
+    from rccvrptw.solve import solve
+
+    data = large_instance(customers, seed=instance_seed)
+    key = dict(instance=data.name, seed=seed, time_limit=time_limit)
+    if writer is not None and writer.done(**key):
+        return pd.DataFrame([], columns=list(LARGE_COLUMNS))
     compile_s = compile_kernels()
-    writer = ResultsWriter(args.output, LARGE_COLUMNS, LARGE_KEY, resume=args.resume)
-    data = large_instance(args.customers, seed=args.instance_seed)
-    if writer.done(instance=data.name, seed=args.seed, time_limit=args.time_limit):
-        print("already done")
-        return 0
-    # A smaller population than the default: one local search takes seconds at this size.
-    res = solve_hgs(
+    res = solve(
         data,
-        time_limit=args.time_limit,
-        seed=args.seed,
-        min_pop_size=args.min_pop_size,
-        generation_size=2 * args.min_pop_size,
+        "hgs",
+        time_limit=time_limit,
+        seed=seed,
+        min_pop_size=min_pop_size,
+        generation_size=2 * min_pop_size,
         initial_size_factor=1,
     )
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    it = int(res.extra.get("iterations", 0))
+    info = _hgs_info(res, "iterations", "local_searches", "move_evaluations_per_s")
+    per_s = 1.0 / res.runtime_s if res.runtime_s > 0 else math.nan
     row = {
-        "instance": data.name,
+        **key,
         "n": data.num_customers,
         "vehicles": data.num_vehicles,
-        "seed": args.seed,
-        "time_limit": args.time_limit,
         "status": res.status,
         "objective": res.objective,
-        "routes": len(res.solution.routes) if res.solution is not None else "",
+        "routes": len(res.solution.routes) if res.solution is not None else None,
         "runtime_s": res.runtime_s,
-        "min_pop_size": args.min_pop_size,
-        "iterations": it,
-        "iterations_per_s": it / res.runtime_s if res.runtime_s > 0 else math.nan,
-        "local_searches": res.extra.get("local_searches"),
-        "local_searches_per_s": res.extra.get("local_searches", 0) / res.runtime_s if res.runtime_s > 0 else math.nan,
-        "move_evaluations_per_s": res.extra.get("move_evaluations_per_s"),
+        "min_pop_size": min_pop_size,
+        **info,
+        "iterations_per_s": (info["iterations"] or 0) * per_s,
+        "local_searches_per_s": (info["local_searches"] or 0) * per_s,
         "compile_s": compile_s,
-        "peak_rss_mb": peak,
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
-    writer.write(row)
-    print(", ".join(f"{k}={row[k]}" for k in LARGE_COLUMNS))
-    return 0 if res.status == "feasible" else 1
-
-
-# ---------------------------------------------------------------------- CLI
-
-
-def register(studies: Any) -> None:
-    """Add the ``hgs-vs-milp``, ``solomon`` and ``large`` studies to ``rccvrptw bench``."""
-    from rccvrptw.cli.common import positive_float, positive_int
-
-    p = studies.add_parser(
-        "hgs-vs-milp",
-        help="HGS with several seeds against the proven optima of the exact studies",
-        description="Every instance of the exact studies (A: synthetic n=11, B: the paper's RC2, rc2: all 30), "
-        "reference optimum by enumeration (n<=8) or the MILP (only proven optima count), HGS with --seeds seeds.",
-    )
-    p.add_argument("--parts", type=_csv_list(str, "--parts"), default=["B", "rc2", "A"], help="A,B,rc2 (default all)")
-    p.add_argument("--instances", type=_csv_list(str, "--instances"), help="only these instance names")
-    p.add_argument("--epsilons", type=_csv_list(float, "--epsilons"), default=[0.0, 5.0], help="default 0,5")
-    p.add_argument("--seeds", type=positive_int, default=5, help="HGS seeds per instance (default 5)")
-    p.add_argument("--paper-seeds", type=positive_int, default=10, help="instances per K and regime in A (default 10)")
-    p.add_argument("--time-limit", type=positive_float, default=2.0, help="HGS seconds per run (default 2)")
-    p.add_argument(
-        "--no-improvement", type=positive_int, default=1000, help="HGS iterations without improvement (default 1000)"
-    )
-    p.add_argument("--milp-time-limit", type=positive_float, default=120.0, help="MILP seconds (default 120)")
-    p.add_argument("--optima", metavar="CSV", help="take proven optima from a bench paper/rc2 CSV instead")
-    p.add_argument("--output", default="results/bench_hgs_vs_milp.csv", metavar="CSV")
-    p.add_argument("--resume", action="store_true", help="keep the CSV and skip rows already in it")
-    p.add_argument("--quiet", action="store_true", help="no per-row progress lines")
-    p.set_defaults(func=run_hgs_vs_milp)
-
-    q = studies.add_parser(
-        "solomon",
-        help="56 Solomon instances as cumulative VRPTW: HGS against OR-Tools",
-        description="Fleet = vehicles of the best-known VRPTW solution, eps=0, same time limit for both solvers.",
-    )
-    q.add_argument("--instances", type=_csv_list(str, "--instances"), help="instance names (default all 56)")
-    q.add_argument("--data-dir", help="folder of the Solomon files and vrptw_bks_distance_lkh3_x10.csv")
-    q.add_argument(
-        "--solvers", type=_csv_list(str, "--solvers"), default=["hgs", "ortools"], help="default hgs,ortools"
-    )
-    q.add_argument(
-        "--time-limit", type=positive_float, default=60.0, help="seconds per instance and solver (default 60)"
-    )
-    q.add_argument("--seed", type=int, default=0, help="HGS seed (default 0)")
-    q.add_argument("--output", default="results/bench_solomon.csv", metavar="CSV")
-    q.add_argument("--resume", action="store_true", help="keep the CSV and skip rows already in it")
-    q.add_argument("--quiet", action="store_true", help="no per-row progress lines")
-    q.set_defaults(func=run_solomon)
-
-    r = studies.add_parser("large", help="a random 1000-customer instance: feasibility, iteration rate, peak memory")
-    r.add_argument("--customers", type=positive_int, default=1000, help="customers (default 1000)")
-    r.add_argument("--instance-seed", type=int, default=0, help="seed of the generated instance (default 0)")
-    r.add_argument("--seed", type=int, default=0, help="HGS seed (default 0)")
-    r.add_argument("--time-limit", type=positive_float, default=120.0, help="seconds (default 120)")
-    r.add_argument(
-        "--min-pop-size", type=positive_int, default=10, help="HGS μ (default 10; initial population μ, λ = 2μ)"
-    )
-    r.add_argument("--output", default="results/bench_large.csv", metavar="CSV")
-    r.add_argument("--resume", action="store_true", help="keep the CSV and skip rows already in it")
-    r.set_defaults(func=run_large)
+    if writer is not None:
+        writer.write(row)
+    return pd.DataFrame([row], columns=list(LARGE_COLUMNS))

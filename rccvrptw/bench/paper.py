@@ -1,43 +1,57 @@
-"""The seed paper's scalability study, reproducible and extended: ``rccvrptw bench paper|rc2``.
+"""The seed paper's scalability study, reproducible and extended (``rccvrptw bench paper|rc2``).
 
 *Study A* — synthetic instances sized as in the paper (:mod:`rccvrptw.bench.generate`):
 ``n = 11``, ``K ∈ {2, 4, 6, 8, 10}``, ``c = ⌈2n/K⌉``, 10 seeded instances per ``K`` and
 window regime. *Study B* — the paper's five Potvin–Bengio RC2 instances with ``K = 6``,
 ``c = 10``. ``rc2`` runs all 30 RC2 instances. Each at every requested ``ε`` and formulation;
-one CSV row per instance × formulation × ε, appended and flushed as soon as it is known.
+one row per instance × formulation × ε (:func:`run_cases`, a pandas DataFrame), appended to
+a :class:`~rccvrptw.bench.results.ResultsWriter` as soon as it is known. Summaries are
+``groupby`` tables (:func:`summary_table`, :func:`formulation_table`, :func:`speedups`).
+
+The ``formulation`` column names what was run: a formulation of ``method="milp"``
+(``seed``, ``strong``, ...) or ``setpart``, branch-and-price (``method="bp"``; the label is
+kept so that the result CSVs of ``benchmarks/results`` still resume; ``bp`` is accepted as
+a synonym and recorded as ``setpart``).
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
 import math
-import statistics
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from rccvrptw.bench.generate import REGIMES, generate_instance, paper_capacity
-from rccvrptw.bench.results import ResultsWriter
+import pandas as pd
+
+from rccvrptw.bench.generate import generate_instance
+from rccvrptw.bench.instances import Folder, rc2_names, read_rc2
+from rccvrptw.bench.results import ResultsWriter, as_frame, records
 from rccvrptw.errors import InputError
 from rccvrptw.problem import ProblemData
+from rccvrptw.result import Result
 
 __all__ = [
+    "BP_LABEL",
     "COLUMNS",
     "KEY",
     "PAPER_RC2",
     "BenchCase",
+    "check_formulations",
+    "formulation_table",
+    "method_of",
     "paper_cases",
+    "proved",
     "rc2_cases",
-    "register",
     "run_cases",
+    "speedups",
     "summarize",
+    "summary_table",
 ]
 
 log = logging.getLogger(__name__)
 
-#: CSV columns, in order.
+#: Columns of the results table, in order.
 COLUMNS = (
     "study",
     "instance",
@@ -66,6 +80,10 @@ PAPER_RC2 = ("rc_204.3", "rc_207.4", "rc_205.1", "rc_203.1", "rc_202.1")
 #: A gap at or below this counts as proven optimal.
 PROVED_GAP = 1e-6
 
+#: The ``formulation`` label of branch-and-price (``method="bp"``), and its synonyms.
+BP_LABEL = "setpart"
+_BP_SYNONYMS = ("setpart", "bp")
+
 
 @dataclass(frozen=True)
 class BenchCase:
@@ -75,12 +93,6 @@ class BenchCase:
     instance: str
     regime: str
     data: ProblemData
-
-
-def default_rc2_dir() -> Path:
-    """``benchmarks/solomon_rc2/potvin_bengio`` of the source tree (or of the working directory)."""
-    here = Path(__file__).resolve().parents[2] / "benchmarks" / "solomon_rc2" / "potvin_bengio"
-    return here if here.is_dir() else Path("benchmarks/solomon_rc2/potvin_bengio")
 
 
 def paper_cases(
@@ -102,85 +114,135 @@ def paper_cases(
 def rc2_cases(
     names: Iterable[str] | None = None,
     *,
-    directory: str | Path | None = None,
+    directory: Folder | None = None,
     vehicles: Sequence[int] = (6,),
     capacity: float = 10.0,
     study: str = "B",
-) -> Iterator[BenchCase]:
-    """RC2 instances (Potvin–Bengio TSPTW files) with ``K`` vehicles of capacity ``capacity``."""
-    from rccvrptw.io import read_instance
+) -> list[BenchCase]:
+    """RC2 instances (Potvin–Bengio TSPTW files) with ``K`` vehicles of capacity ``capacity``.
 
-    folder = Path(directory) if directory is not None else default_rc2_dir()
-    if names is None:
-        files = sorted(folder.glob("rc_2*.txt"))
-        if not files:
-            raise InputError(f"--data-dir {folder}: no rc_2*.txt files there; point it at potvin_bengio/")
-    else:
-        files = [folder / (n if n.endswith(".txt") else f"{n}.txt") for n in names]
-        missing = [str(f) for f in files if not f.is_file()]
-        if missing:
-            raise InputError(f"instance file(s) not found: {', '.join(missing)}; check --data-dir or --instances")
-    for f in files:
-        for k in vehicles:
-            data = read_instance(f, vehicles=k, capacity=capacity)
-            yield BenchCase(study, f.stem, "rc2", data)
+    ``names`` default to every ``rc_2*`` file; ``directory`` to the bundled copies
+    (:mod:`rccvrptw.bench.instances`). Every file is read (and checked) before returning.
+    """
+    wanted = rc2_names(directory) if names is None else list(names)
+    datas = [read_rc2(name, vehicles=k, capacity=capacity, directory=directory) for name in wanted for k in vehicles]
+    return [BenchCase(study, data.name, "rc2", data) for data in datas]
+
+
+def method_of(formulation: str) -> tuple[str, dict[str, Any]]:
+    """The ``solve`` method and options of a ``formulation`` label (``setpart`` -> ``("bp", {})``)."""
+    if formulation in _BP_SYNONYMS:
+        return "bp", {}
+    return "milp", {"formulation": formulation}
+
+
+def check_formulations(names: Sequence[str]) -> list[str]:
+    """The labels to record for ``names`` (``bp`` becomes ``setpart``); unknown ones are an error.
+
+    Raises
+    ------
+    InputError
+        Naming the unknown formulations and the valid ones.
+    """
+    from rccvrptw.methods import get_method
+
+    labels = [BP_LABEL if name in _BP_SYNONYMS else name for name in names]
+    for label in labels:
+        method, options = method_of(label)
+        try:
+            get_method(method).make_params(**options)
+        except InputError as exc:
+            raise InputError(f"formulation {label!r}: {exc} (or {BP_LABEL}, branch-and-price)") from None
+    return list(dict.fromkeys(labels))
 
 
 def run_cases(
     cases: Iterable[BenchCase],
-    writer: ResultsWriter,
     *,
     formulations: Sequence[str] = ("strong",),
     epsilons: Sequence[float] = (0.0,),
     time_limit: float | None = 60.0,
     threads: int | None = None,
     warm_start: str = "auto",
+    writer: ResultsWriter | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
-) -> list[dict[str, Any]]:
-    """Solve every case at every ε with every formulation, writing one row per solve.
+) -> pd.DataFrame:
+    """Solve every case at every box ``ε`` with every formulation: one row per solve.
 
-    Rows already in ``writer`` (``--resume``) are skipped. Returns the rows written now.
+    Parameters
+    ----------
+    cases
+        The instances (:func:`paper_cases`, :func:`rc2_cases`).
+    formulations
+        Labels checked by :func:`check_formulations` (``seed``, ``strong``, ``setpart``...).
+    epsilons
+        Box deviations applied to every case.
+    time_limit, threads, warm_start
+        Options of every solve.
+    writer
+        Rows already in it are skipped (``--resume``); new rows are appended at once.
+    progress
+        Called with every new row.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows solved now, columns :data:`COLUMNS`.
     """
-    from rccvrptw.milp import MilpOptions, solve_milp
-
-    options = MilpOptions(time_limit=time_limit, threads=threads)
+    labels = check_formulations(formulations)
     written: list[dict[str, Any]] = []
     for case in cases:
         for eps in epsilons:
             data = case.data.replace(epsilon=float(eps))
-            for form in formulations:
+            for label in labels:
                 key = dict(
                     study=case.study,
                     instance=case.instance,
                     vehicles=data.num_vehicles,
                     capacity=_cap_label(data),
                     epsilon=float(eps),
-                    formulation=form,
+                    formulation=label,
                 )
-                if writer.done(**key):
+                if writer is not None and writer.done(**key):
                     continue
-                reasons = data.infeasibility_reasons()
-                if reasons:
-                    row = dict(key, status="infeasible", runtime_s=0.0)
-                else:
-                    res = solve_milp(data, form, options, warm_start=warm_start)  # type: ignore[arg-type]
-                    row = dict(
-                        key,
-                        status=res.status,
-                        objective=res.objective,
-                        bound=res.bound,
-                        gap=res.gap,
-                        runtime_s=res.runtime_s,
-                        warm_start=res.extra.get("warm_start"),
-                        start_objective=res.extra.get("warm_start_objective"),
-                        arcs=res.extra.get("arcs"),
-                    )
+                result = _solve(data, label, time_limit=time_limit, threads=threads, warm_start=warm_start)
+                row = {**key, **_result_columns(result)}
                 row.update(regime=case.regime, n=data.num_customers, time_limit=time_limit)
-                writer.write(row)
+                if writer is not None:
+                    writer.write(row)
                 written.append(row)
                 if progress:
                     progress(row)
-    return written
+    return pd.DataFrame(written, columns=list(COLUMNS))
+
+
+def _solve(data: ProblemData, label: str, *, time_limit: float | None, threads: int | None, warm_start: str) -> Result:
+    from rccvrptw.solve import solve
+
+    method, options = method_of(label)
+    if threads is not None:
+        options["threads"] = threads
+    return solve(data, method, time_limit=time_limit, warm_start=warm_start, **options)
+
+
+def _result_columns(result: Result) -> dict[str, Any]:
+    """Status, objective, bound, gap, time, and the warm start and arcs of the method's info."""
+    from rccvrptw.bp import BpInfo
+    from rccvrptw.milp import MilpInfo
+
+    row: dict[str, Any] = dict(
+        status=result.status,
+        objective=result.objective,
+        bound=result.bound,
+        gap=result.gap,
+        runtime_s=result.runtime_s,
+    )
+    info = result.info
+    if isinstance(info, MilpInfo):
+        row.update(warm_start=info.warm_start, start_objective=info.warm_start_objective, arcs=info.size.arcs)
+    elif isinstance(info, BpInfo):
+        row.update(warm_start=info.warm_start, start_objective=info.start_objective, arcs=info.arcs)
+    return row
 
 
 def _cap_label(data: ProblemData) -> str:
@@ -188,263 +250,74 @@ def _cap_label(data: ProblemData) -> str:
     return "/".join(f"{c:g}" for c in caps)
 
 
-def _num(value: Any) -> float | None:
-    if value is None or value == "":
-        return None
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None
+def proved(frame: pd.DataFrame) -> pd.Series:
+    """Per row: proven optimal (status ``optimal``, gap ≤ :data:`PROVED_GAP`) or proven infeasible."""
+    gap = pd.to_numeric(frame["gap"], errors="coerce")
+    return (frame["status"] == "infeasible") | ((frame["status"] == "optimal") & (gap <= PROVED_GAP))
 
 
-def is_proved(row: dict[str, Any]) -> bool:
-    """Proven optimal (gap ≤ 1e-6) or proven infeasible."""
-    if row.get("status") == "infeasible":
-        return True
-    gap = _num(row.get("gap"))
-    return row.get("status") == "optimal" and gap is not None and gap <= PROVED_GAP
+def _times(frame: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """proved, runs, median_s and max_s per group of ``by``."""
+    work = frame.assign(proved=proved(frame), runtime_s=pd.to_numeric(frame["runtime_s"], errors="coerce").fillna(0.0))
+    return work.groupby(by, sort=True).agg(
+        proved=("proved", "sum"),
+        runs=("proved", "size"),
+        median_s=("runtime_s", "median"),
+        max_s=("runtime_s", "max"),
+    )
 
 
-def summarize(rows: Sequence[dict[str, Any]]) -> str:
-    """Summary table: proved / total, median and max time per study, regime, formulation and K.
+def summary_table(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> pd.DataFrame:
+    """Proved / runs, median and max time per study, regime, formulation, ε and ``K``."""
+    frame = _frame(rows)
+    return _times(frame, ["study", "regime", "formulation", "epsilon", "vehicles"])
 
-    When both ``seed`` and another formulation ran on the same cases, a line per pair gives
-    the ratio of their median times.
-    """
-    groups: dict[tuple[str, str, str, str, str], list[dict[str, Any]]] = {}
-    for r in rows:
-        k = (str(r["study"]), str(r.get("regime", "")), str(r["formulation"]), str(r["epsilon"]), str(r["vehicles"]))
-        groups.setdefault(k, []).append(r)
+
+def formulation_table(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> pd.DataFrame:
+    """Proved / runs, median and max time per study and formulation."""
+    return _times(_frame(rows), ["study", "formulation"])
+
+
+def speedups(rows: pd.DataFrame | Sequence[dict[str, Any]], baseline: str = "seed") -> pd.DataFrame:
+    """Per study and formulation: median time of ``baseline`` / median time of the formulation."""
+    medians = formulation_table(rows)["median_s"].unstack("formulation")
+    out = []
+    if baseline in medians:
+        for study, row in medians.iterrows():
+            base = row[baseline]
+            for form, median in row.drop(baseline).dropna().items():
+                ratio = base / median if median > 0 else math.inf
+                out.append({"study": study, "formulation": form, "ratio": ratio})
+    return pd.DataFrame(out, columns=["study", "formulation", "ratio"]).dropna()
+
+
+def _frame(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> pd.DataFrame:
+    frame = as_frame(rows, numeric=("epsilon", "vehicles", "gap", "runtime_s"))
+    if "regime" not in frame:
+        frame["regime"] = ""
+    frame["regime"] = frame["regime"].fillna("").astype(str)
+    return frame
+
+
+def _proved_of(row: dict[str, Any]) -> str:
+    return f"{int(row['proved'])}/{int(row['runs'])}".rjust(10)
+
+
+def summarize(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> str:
+    """The summary as text: :func:`summary_table`, :func:`formulation_table`, :func:`speedups`."""
     header = f"{'study':<6}{'regime':<8}{'formulation':<14}{'eps':>5}{'K':>4}{'proved':>10}{'median s':>10}{'max s':>9}"
     lines = [header, "-" * len(header)]
-
-    def sort_key(k: tuple[str, str, str, str, str]) -> tuple[Any, ...]:
-        return (k[0], k[1], k[2], float(k[3]), int(k[4]))
-
-    for k in sorted(groups, key=sort_key):
-        g = groups[k]
-        times = [_num(r["runtime_s"]) or 0.0 for r in g]
-        proved = sum(is_proved(r) for r in g)
+    for r in records(summary_table(rows)):
         lines.append(
-            f"{k[0]:<6}{k[1]:<8}{k[2]:<14}{float(k[3]):>5g}{k[4]:>4}{f'{proved}/{len(g)}':>10}"
-            f"{statistics.median(times):>10.2f}{max(times):>9.2f}"
+            f"{r['study']:<6}{r['regime']:<8}{r['formulation']:<14}{r['epsilon']:>5g}{int(r['vehicles']):>4}"
+            f"{_proved_of(r)}{r['median_s']:>10.2f}{r['max_s']:>9.2f}"
         )
-    per_form: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for r in rows:
-        per_form.setdefault((str(r["study"]), str(r["formulation"])), []).append(r)
-    lines.append("")
-    lines.append(f"{'study':<6}{'formulation':<14}{'proved':>10}{'median s':>10}{'max s':>9}")
-    for (study, form), g in sorted(per_form.items()):
-        times = [_num(r["runtime_s"]) or 0.0 for r in g]
-        proved = sum(is_proved(r) for r in g)
+    lines += ["", f"{'study':<6}{'formulation':<14}{'proved':>10}{'median s':>10}{'max s':>9}"]
+    for r in records(formulation_table(rows)):
+        lines.append(f"{r['study']:<6}{r['formulation']:<14}{_proved_of(r)}{r['median_s']:>10.2f}{r['max_s']:>9.2f}")
+    for r in records(speedups(rows).set_index("study")):
         lines.append(
-            f"{study:<6}{form:<14}{f'{proved}/{len(g)}':>10}{statistics.median(times):>10.2f}{max(times):>9.2f}"
+            f"study {r['study']}: median time seed / {r['formulation']} = {r['ratio']:.1f}x "
+            "(seed capped at its time limit)"
         )
-    studies = sorted({s for s, _ in per_form})
-    for study in studies:
-        if (study, "seed") not in per_form:
-            continue
-        seed_med = statistics.median(_num(r["runtime_s"]) or 0.0 for r in per_form[(study, "seed")])
-        for (s2, form), g in sorted(per_form.items()):
-            if s2 != study or form == "seed":
-                continue
-            med = statistics.median(_num(r["runtime_s"]) or 0.0 for r in g)
-            ratio = seed_med / med if med > 0 else math.inf
-            lines.append(f"study {study}: median time seed / {form} = {ratio:.1f}x (seed capped at its time limit)")
     return "\n".join(lines)
-
-
-# ---------------------------------------------------------------------- command line
-def _csv_list(kind: Callable[[str], Any], name: str) -> Callable[[str], list[Any]]:
-    def parse(text: str) -> list[Any]:
-        try:
-            values = [kind(t) for t in text.split(",") if t.strip()]
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}: expected a comma-separated list, got {text!r}") from None
-        if not values:
-            raise argparse.ArgumentTypeError(f"{name}: empty list")
-        return values
-
-    return parse
-
-
-def _add_common(p: argparse.ArgumentParser, *, default_output: str, default_vehicles: str) -> None:
-    from rccvrptw.cli.common import positive_float, positive_int
-
-    p.add_argument(
-        "--formulations",
-        type=_csv_list(str, "--formulations"),
-        default=["strong"],
-        help="comma-separated MILP formulations run side by side (default strong; e.g. seed,strong)",
-    )
-    p.add_argument(
-        "--time-limit", type=positive_float, default=60.0, metavar="S", help="per solve, seconds (default 60)"
-    )
-    p.add_argument(
-        "--epsilon",
-        type=_csv_list(float, "--epsilon"),
-        default=None,
-        help="comma-separated box deviations ε (default: paper 0,5; rc2 0)",
-    )
-    p.add_argument(
-        "--vehicles",
-        type=_csv_list(int, "--vehicles"),
-        default=None,
-        help=f"comma-separated fleet sizes K (default {default_vehicles})",
-    )
-    p.add_argument("--capacity", type=positive_float, help="capacity of every vehicle (default: the study's rule)")
-    p.add_argument("--threads", type=positive_int, help="solver threads")
-    p.add_argument(
-        "--warm-start",
-        choices=("auto", "construct", "hgs", "none"),
-        default="auto",
-        help="MIP start (default auto: construct for the strong model, none for seed)",
-    )
-    p.add_argument("--data-dir", help="folder of the Potvin–Bengio rc_2*.txt files")
-    p.add_argument("--output", default=default_output, metavar="CSV", help=f"results CSV (default {default_output})")
-    p.add_argument("--resume", action="store_true", help="keep the CSV and skip rows already in it")
-    p.add_argument("--plot", metavar="DIR", help="write the study's figures as PNG files into DIR")
-    p.add_argument("--quiet", action="store_true", help="no per-row progress lines")
-
-
-def register(studies: Any) -> None:
-    """Add the ``paper`` and ``rc2`` studies to ``rccvrptw bench``."""
-    p = studies.add_parser(
-        "paper",
-        help="the seed paper's scalability study (A: synthetic n=11, B: five RC2 instances)",
-        description="Study A: synthetic n=11 instances, K in {2,4,6,8,10}, c=ceil(2n/K), 10 per K and "
-        "window regime. Study B: rc_204.3, rc_207.4, rc_205.1, rc_203.1, rc_202.1 with K=6, c=10. "
-        "Each at eps 0 and 5.",
-    )
-    _add_common(p, default_output="results/bench_paper.csv", default_vehicles="A: 2,4,6,8,10; B: 6")
-    from rccvrptw.cli.common import positive_int
-
-    p.add_argument("--part", choices=("A", "B", "AB"), default="AB", help="which part to run (default both)")
-    p.add_argument("--seeds", type=positive_int, default=10, help="instances per K and regime in A (default 10)")
-    p.add_argument("--customers", type=positive_int, default=11, help="customers per instance in A (default 11)")
-    p.add_argument(
-        "--regimes",
-        type=_csv_list(str, "--regimes"),
-        default=list(REGIMES),
-        help="window regimes in A (default tight,loose)",
-    )
-    p.add_argument(
-        "--instances", type=_csv_list(str, "--instances"), help="RC2 instances for B (default the paper's five)"
-    )
-    p.set_defaults(func=run_paper)
-
-    q = studies.add_parser(
-        "rc2",
-        help="all 30 Potvin–Bengio RC2 instances (K=6, c=10 by default)",
-        description="Every rc_2*.txt Potvin–Bengio instance with K vehicles of capacity c.",
-    )
-    _add_common(q, default_output="results/bench_rc2.csv", default_vehicles="6")
-    q.add_argument("--instances", type=_csv_list(str, "--instances"), help="instance names (default all 30)")
-    q.set_defaults(func=run_rc2)
-
-
-def _check_formulations(names: Sequence[str]) -> None:
-    from rccvrptw.milp import ALL_FORMULATIONS
-
-    unknown = [f for f in names if f not in ALL_FORMULATIONS]
-    if unknown:
-        raise InputError(
-            f"--formulations: unknown {', '.join(unknown)}; choose from {', '.join(sorted(ALL_FORMULATIONS))}"
-        )
-
-
-def _progress(args: argparse.Namespace) -> Callable[[dict[str, Any]], None] | None:
-    if args.quiet:
-        return None
-
-    def show(row: dict[str, Any]) -> None:
-        obj = _num(row.get("objective"))
-        gap = _num(row.get("gap"))
-        print(
-            f"{row['instance']:<24} K={row['vehicles']:<3} eps={row['epsilon']:<4g} {row['formulation']:<12} "
-            f"{row['status']:<11} obj={'-' if obj is None else f'{obj:.2f}':<10} "
-            f"gap={'-' if gap is None else f'{gap:.2e}':<9} {float(row['runtime_s']):7.2f} s",
-            flush=True,
-        )
-
-    return show
-
-
-def _finish(args: argparse.Namespace, writer: ResultsWriter, study: str) -> int:
-    rows: list[dict[str, Any]] = [dict(r) for r in writer.rows()]
-    if not rows:
-        print("no rows")
-        return 1
-    print()
-    print(summarize(rows))
-    print(f"\nresults: {writer.path}")
-    if args.plot:
-        from rccvrptw.plotting.bench import save_bench_figures
-
-        for path in save_bench_figures(rows, args.plot, prefix=study):
-            print(f"wrote {path}")
-    return 0
-
-
-def run_paper(args: argparse.Namespace) -> int:
-    """``rccvrptw bench paper``."""
-    _check_formulations(args.formulations)
-    unknown = [r for r in args.regimes if r not in REGIMES]
-    if unknown:
-        raise InputError(f"--regimes: unknown {', '.join(unknown)}; choose from {', '.join(REGIMES)}")
-    epsilons = args.epsilon if args.epsilon is not None else [0.0, 5.0]
-    writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
-    common = dict(
-        formulations=args.formulations,
-        epsilons=epsilons,
-        time_limit=args.time_limit,
-        threads=args.threads,
-        warm_start=args.warm_start,
-        progress=_progress(args),
-    )
-    if "A" in args.part:
-        vehicles = args.vehicles or [2, 4, 6, 8, 10]
-        cap = None if args.capacity is None else int(args.capacity)
-        for k in vehicles:
-            c = paper_capacity(args.customers, k) if cap is None else cap
-            if c * k < args.customers:
-                raise InputError(f"--vehicles {k} with capacity {c} cannot carry {args.customers} customers")
-        cases = paper_cases(
-            customers=args.customers, vehicles=vehicles, seeds=args.seeds, regimes=args.regimes, capacity=cap
-        )
-        run_cases(cases, writer, **common)  # type: ignore[arg-type]
-    if "B" in args.part:
-        cases_b = rc2_cases(
-            args.instances or PAPER_RC2,
-            directory=args.data_dir,
-            vehicles=args.vehicles or [6],
-            capacity=args.capacity or 10.0,
-            study="B",
-        )
-        run_cases(cases_b, writer, **common)  # type: ignore[arg-type]
-    return _finish(args, writer, "paper")
-
-
-def run_rc2(args: argparse.Namespace) -> int:
-    """``rccvrptw bench rc2``."""
-    _check_formulations(args.formulations)
-    writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
-    cases = rc2_cases(
-        args.instances,
-        directory=args.data_dir,
-        vehicles=args.vehicles or [6],
-        capacity=args.capacity or 10.0,
-        study="rc2",
-    )
-    run_cases(
-        cases,
-        writer,
-        formulations=args.formulations,
-        epsilons=args.epsilon if args.epsilon is not None else [0.0],
-        time_limit=args.time_limit,
-        threads=args.threads,
-        warm_start=args.warm_start,
-        progress=_progress(args),
-    )
-    return _finish(args, writer, "rc2")

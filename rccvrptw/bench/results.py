@@ -11,7 +11,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ResultsWriter", "read_rows"]
+import pandas as pd
+
+__all__ = ["ResultsWriter", "as_frame", "read_rows", "records"]
 
 
 def read_rows(path: str | os.PathLike[str]) -> list[dict[str, str]]:
@@ -23,6 +25,22 @@ def read_rows(path: str | os.PathLike[str]) -> list[dict[str, str]]:
         reader = csv.DictReader(fh)
         fields = reader.fieldnames or []
         return [row for row in reader if None not in row.values() and len(row) == len(fields)]
+
+
+def as_frame(rows: pd.DataFrame | Iterable[Mapping[str, Any]], numeric: Iterable[str] = ()) -> pd.DataFrame:
+    """``rows`` (a DataFrame, or dicts as read from a CSV) as a DataFrame with ``numeric`` columns as numbers.
+
+    Empty or unreadable numbers become ``NaN``; a missing ``numeric`` column is added as ``NaN``.
+    """
+    frame = rows.copy() if isinstance(rows, pd.DataFrame) else pd.DataFrame([dict(r) for r in rows])
+    for column in numeric:
+        frame[column] = pd.to_numeric(frame[column], errors="coerce") if column in frame else float("nan")
+    return frame
+
+
+def records(table: pd.DataFrame) -> list[dict[str, Any]]:
+    """The rows of ``table`` (its index levels as columns first) as dicts keyed by column name."""
+    return [{str(k): v for k, v in row.items()} for row in table.reset_index().to_dict("records")]
 
 
 class ResultsWriter:
@@ -88,6 +106,10 @@ class ResultsWriter:
     def rows(self) -> list[dict[str, str]]:
         """Every row in the file."""
         return read_rows(self.path)
+
+    def table(self, numeric: Iterable[str] = ()) -> pd.DataFrame:
+        """Every row in the file as a DataFrame (columns in order; ``numeric`` ones as numbers)."""
+        return as_frame(pd.DataFrame(self.rows(), columns=self.columns), numeric)
 
 
 def _fmt(value: Any) -> str:

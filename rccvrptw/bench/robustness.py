@@ -8,14 +8,14 @@ realises. In the box every plan is run on the same realised travel times (common
 numbers), so the nominal plan's violations are counted on exactly the samples on which the
 box plan has none.
 
-Planning: exact enumeration for tiny instances, else the MILP's ``strong`` formulation when
-present, else the seed model (box or nominal only; budgets then go to HGS when installed,
-or the row is skipped with a logged reason).
+Planning (:data:`PLANNERS`): exact enumeration for tiny instances, else the MILP's
+``strong`` formulation, else HGS — the first method whose ``supports`` accepts the
+instance; when none does, the row is skipped with the reasons logged. :func:`run_study`
+returns the rows as a pandas DataFrame, :func:`robustness_table` groups them per plan.
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
 import math
 import time
@@ -25,7 +25,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
+from rccvrptw.bench.instances import Folder, read_rc2
+from rccvrptw.bench.results import ResultsWriter, as_frame, records
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
@@ -35,19 +38,17 @@ __all__ = [
     "COLUMNS",
     "DEFAULT_INSTANCES",
     "KEY",
+    "PLANNERS",
     "PlanOutcome",
     "format_table",
+    "load_study_instance",
     "plan_instance",
-    "register",
-    "run",
+    "robustness_table",
     "run_study",
     "synthetic_instance",
 ]
 
 log = logging.getLogger(__name__)
-
-_REPO = Path(__file__).resolve().parents[2]
-_PB_DIR = _REPO / "benchmarks" / "solomon_rc2" / "potvin_bengio"
 
 #: Small RC2 instances (Potvin & Bengio TSPTW files, K = 6, c = 10) and synthetic tiny ones.
 DEFAULT_INSTANCES = ("rc_207.4", "rc_205.1", "rc_202.2", "synthetic-7", "synthetic-8")
@@ -130,8 +131,11 @@ def synthetic_instance(customers: int, *, seed: int | None = None) -> ProblemDat
     )
 
 
-def load_study_instance(spec: str, *, vehicles: int, capacity: float) -> ProblemData:
-    """An instance by name (``rc_207.4``, ``synthetic-7``) or by path."""
+def load_study_instance(spec: str, *, vehicles: int, capacity: float, directory: Folder | None = None) -> ProblemData:
+    """An instance by name: ``synthetic-N``, an instance file, or a Potvin–Bengio name (``rc_207.4``).
+
+    Potvin–Bengio names are looked up in ``directory`` (default: the bundled copies).
+    """
     from rccvrptw.io import read_instance
 
     if spec.startswith("synthetic-"):
@@ -141,16 +145,15 @@ def load_study_instance(spec: str, *, vehicles: int, capacity: float) -> Problem
             raise InputError(f"instance {spec!r}: write synthetic-N with N the number of customers") from None
         return synthetic_instance(n)
     path = Path(spec)
-    if not path.exists():
-        candidate = _PB_DIR / f"{spec}.txt"
-        if not candidate.exists():
-            raise InputError(
-                f"instance {spec!r}: no such file, nor a Potvin-Bengio name in {_PB_DIR} (e.g. rc_207.4), "
-                "nor synthetic-N"
-            )
-        path = candidate
-    data = read_instance(path, vehicles=vehicles, capacity=capacity)
-    return data.replace(name=path.stem if data.name in ("", "instance") else data.name)
+    if path.is_file():
+        data = read_instance(path, vehicles=vehicles, capacity=capacity)
+        return data.replace(name=path.stem if data.name in ("", "instance") else data.name)
+    try:
+        return read_rc2(spec, vehicles=vehicles, capacity=capacity, directory=directory)
+    except InputError:
+        raise InputError(
+            f"instance {spec!r}: no such file, nor a Potvin–Bengio name (e.g. rc_207.4), nor synthetic-N"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -167,53 +170,65 @@ class PlanOutcome:
     reason: str = ""
 
 
-def plan_instance(data: ProblemData, *, time_limit: float | None = 60.0) -> PlanOutcome:
-    """Plan ``data`` (its set included) with the best method available; never raises for a solver gap.
+#: Planning methods in order of preference: ``(label, method, options)``; the first whose
+#: ``supports`` accepts the instance plans it.
+PLANNERS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("enumerate", "enumerate", {}),
+    ("milp/strong", "milp", {"formulation": "strong"}),
+    ("hgs", "hgs", {}),
+)
 
-    Tiny instances go to exact enumeration; otherwise the MILP's ``strong`` formulation if it
-    is registered, else the seed model (box and nominal only), with budgets sent to HGS when
-    installed and skipped otherwise.
+
+def _set_label(data: ProblemData) -> str:
+    return "nominal" if data.is_nominal else "box" if data.is_box else f"budget-{data.budget}"
+
+
+def plan_instance(
+    data: ProblemData,
+    *,
+    time_limit: float | None = 60.0,
+    planners: Sequence[tuple[str, str, dict[str, Any]]] = PLANNERS,
+) -> PlanOutcome:
+    """Plan ``data`` (its set included) with the first of ``planners`` that supports it.
+
+    Never raises for a solver that cannot plan: without a supporting method the outcome is
+    ``skipped``, and a method that fails gives ``error``; both carry the reason.
     """
-    from rccvrptw.enumeration import MAX_ENUMERATION_CUSTOMERS
-    from rccvrptw.milp import FORMULATIONS
-    from rccvrptw.solve import METHODS, solve
+    from rccvrptw.methods import get_method
+    from rccvrptw.solve import solve
 
-    label = "nominal" if data.is_nominal else "box" if data.is_box else f"budget-{data.budget}"
+    label = _set_label(data)
     gamma = None if data.is_box else data.budget
-    options: dict[str, Any] = {"time_limit": time_limit}
-    if data.num_customers <= MAX_ENUMERATION_CUSTOMERS:
-        method = "enumerate"
-    elif "strong" in FORMULATIONS:
-        method = "milp/strong"
-        options["formulation"] = "strong"
-    elif data.is_box or data.is_nominal:
-        method = "milp/seed"
-        options["formulation"] = "seed"
-    elif "hgs" in METHODS:
-        method = "hgs"
-    else:
-        reason = "no budget-capable method: the seed MILP is box-only and HGS is not installed"
-        log.warning("%s %s: skipped (%s)", data.name, label, reason)
-        return PlanOutcome(label, gamma, "-", "skipped", None, None, 0.0, reason)
-    t0 = time.perf_counter()
-    try:
-        result = solve(data, method.split("/")[0], **options)
-    except (InputError, ImportError) as exc:
-        log.warning("%s %s: %s failed (%s)", data.name, label, method, exc)
-        return PlanOutcome(label, gamma, method, "error", None, None, time.perf_counter() - t0, str(exc))
-    elapsed = time.perf_counter() - t0
-    ok = result.solution is not None and result.is_feasible()
-    reason = "" if ok else (result.message or f"no feasible plan ({result.status})")
-    return PlanOutcome(
-        label,
-        gamma,
-        method,
-        str(result.status),
-        result.solution if ok else None,
-        float(result.objective) if ok and result.objective is not None else None,
-        elapsed,
-        reason,
-    )
+    refusals: list[str] = []
+    for name, method, options in planners:
+        try:
+            refusal = get_method(method).supports(data)
+        except (InputError, ImportError) as exc:
+            refusal = str(exc)
+        if refusal is not None:
+            refusals.append(f"{name}: {refusal}")
+            continue
+        t0 = time.perf_counter()
+        try:
+            result = solve(data, method, time_limit=time_limit, **options)
+        except (InputError, ImportError) as exc:
+            log.warning("%s %s: %s failed (%s)", data.name, label, name, exc)
+            return PlanOutcome(label, gamma, name, "error", None, None, time.perf_counter() - t0, str(exc))
+        elapsed = time.perf_counter() - t0
+        ok = result.solution is not None and result.is_feasible()
+        return PlanOutcome(
+            label,
+            gamma,
+            name,
+            str(result.status),
+            result.solution if ok else None,
+            float(result.objective) if ok and result.objective is not None else None,
+            elapsed,
+            "" if ok else (result.message or f"no feasible plan ({result.status})"),
+        )
+    reason = "no method supports this instance: " + "; ".join(refusals)
+    log.warning("%s %s: skipped (%s)", data.name, label, reason)
+    return PlanOutcome(label, gamma, "-", "skipped", None, None, 0.0, reason)
 
 
 def _box_bank(
@@ -227,7 +242,7 @@ def _box_bank(
     z = sample_deviations(rng, distribution, (len(ordered), samples))
     out: dict[tuple[int, int], np.ndarray] = {}
     for row, (i, j) in zip(z, ordered):
-        out[(data.label(i), data.label(j))] = np.maximum(0.0, data.travel_time[i, j] + row * data.epsilon[i, j])
+        out[(data.label(i), data.label(j))] = np.maximum(0.0, data.travel_time[i, j] + row * data.deviation[i, j])
     return out
 
 
@@ -243,6 +258,41 @@ def _plan_arcs(solution: Solution, return_to_depot: bool) -> list[tuple[int, int
     return arcs
 
 
+def _sets(eps: float, gammas: Sequence[int], relative: bool) -> list[tuple[str, UncertaintySet]]:
+    """The planning sets at one level: nominal, every budget, the box."""
+    deviation: dict[str, Any] = {"rho": eps} if relative else {"epsilon": float(eps)}
+    return [
+        ("nominal", Nominal()),
+        *((f"budget-{g}", Budget(int(g), **deviation)) for g in gammas),
+        ("box", Box(**deviation)),
+    ]
+
+
+def _simulated(data: ProblemData, solution: Solution, samples: int, distribution: Any, seed: int) -> dict[str, Any]:
+    """Columns of one plan on one sample set: its worst case in the set and the simulation summary."""
+    from rccvrptw.simulate import simulate
+
+    ev = evaluate(data, solution)
+    summary = simulate(data, solution, samples, distribution=distribution, seed=seed).summary
+    names = (
+        "on_time_rate",
+        "all_on_time_rate",
+        "late_visits",
+        "late_customers",
+        "mean_latency",
+        "max_latency",
+        "mean_idle_time",
+        "max_lateness",
+    )
+    return {
+        "nominal_latency": ev.nominal_total_latency,
+        "worst_case_in_set": ev.total_latency,
+        "feasible_in_set": ev.feasible,
+        **{name: summary[name] for name in names},
+        "p95_latency": summary.get("p95_latency"),
+    }
+
+
 def run_study(
     instances: Sequence[ProblemData],
     epsilons: Sequence[float],
@@ -253,15 +303,15 @@ def run_study(
     distribution: str = "uniform",
     seed: int = 0,
     time_limit: float | None = 60.0,
-    writer: Any = None,
+    writer: ResultsWriter | None = None,
     progress: Callable[[str], None] | None = None,
-) -> list[dict[str, Any]]:
-    """Plan and simulate; returns one row per (instance, ε, plan, sample set).
+) -> pd.DataFrame:
+    """Plan and simulate: one row per (instance, ε, plan, sample set).
 
     Parameters
     ----------
     instances
-        The instances (their own ``epsilon``/``budget`` are replaced).
+        The instances (their own uncertainty set is replaced).
     epsilons
         Deviation levels: absolute ``ε`` on every arc, or ``ρ`` with ``ε = ρ·d̄`` when
         ``relative``.
@@ -272,44 +322,42 @@ def run_study(
     time_limit
         Seconds per solve.
     writer
-        A :class:`~rccvrptw.bench.results.ResultsWriter`; rows already in it are skipped
-        (plans are solved only when one of their rows is missing).
+        Rows already in it are skipped (plans are solved only when one of their rows is
+        missing); new rows are appended at once.
     progress
         Called with one line per plan.
-    """
-    from rccvrptw.simulate import simulate
 
+    Returns
+    -------
+    pandas.DataFrame
+        The rows computed now, columns :data:`COLUMNS`.
+    """
     if samples < 1:
         raise InputError(f"samples: need at least 1, got {samples}")
     if any(int(g) != g or g < 1 for g in gammas):
         raise InputError(f"gammas: budgets must be positive integers, got {list(gammas)}")
+    bad = [eps for eps in epsilons if not (math.isfinite(eps) and eps > 0)]
+    if bad:
+        raise InputError(f"epsilon levels must be positive numbers, got {bad[0]!r}")
     rows: list[dict[str, Any]] = []
     for base in instances:
-        nominal_plan: PlanOutcome | None = None
+        nominal_plan: PlanOutcome | None = None  # it does not depend on ε: solved once
         for eps in epsilons:
-            if not (math.isfinite(eps) and eps > 0):
-                raise InputError(f"epsilon levels must be positive numbers, got {eps!r}")
-            deviation: dict[str, Any] = {"rho": eps} if relative else {"epsilon": float(eps)}
-            sets: list[tuple[str, UncertaintySet]] = [("nominal", Nominal())]
-            sets += [(f"budget-{g}", Budget(int(g), **deviation)) for g in gammas]
-            sets.append(("box", Box(**deviation)))
-            sample_sets = sets[1:]
+            sets = _sets(eps, gammas, relative)
             keys = {
-                (label, sset): dict(instance=base.name, epsilon=eps, relative=relative, plan=label, sample_set=sset)
-                for label, _ in sets
-                for sset, _ in sample_sets
+                (plan, sset): dict(instance=base.name, epsilon=eps, relative=relative, plan=plan, sample_set=sset)
+                for plan, _ in sets
+                for sset, _ in sets[1:]
             }
             if writer is not None and all(writer.done(**k) for k in keys.values()):
                 continue
-            outcomes: list[PlanOutcome] = []
+            outcomes = []
             for label, uset in sets:
-                planning = uset.apply(base)
                 if label == "nominal" and nominal_plan is not None:
                     outcome = nominal_plan
                 else:
-                    outcome = plan_instance(planning, time_limit=time_limit)
-                    if label == "nominal":
-                        nominal_plan = outcome
+                    outcome = plan_instance(uset.apply(base), time_limit=time_limit)
+                    nominal_plan = outcome if label == "nominal" else nominal_plan
                 outcomes.append(outcome)
                 if progress:
                     obj = "-" if outcome.objective is None else f"{outcome.objective:.2f}"
@@ -317,18 +365,18 @@ def run_study(
                         f"{base.name} ε={eps:g}{'·d̄' if relative else ''} {label}: {outcome.status} {obj} "
                         f"({outcome.method}, {outcome.solve_time_s:.1f} s)"
                     )
-            box_data = sets[-1][1].apply(base)
             arcs = [a for o in outcomes if o.solution is not None for a in _plan_arcs(o.solution, base.return_to_depot)]
+            box_data = sets[-1][1].apply(base)
             bank = _box_bank(box_data, arcs, samples, distribution, seed) if arcs else {}
             for outcome in outcomes:
-                for sset, uset in sample_sets:
+                for sset, uset in sets[1:]:
                     key = keys[(outcome.label, sset)]
                     if writer is not None and writer.done(**key):
                         continue
                     row: dict[str, Any] = {
                         **key,
                         "customers": base.num_customers,
-                        "gamma": outcome.gamma if outcome.label.startswith("budget") else "",
+                        "gamma": outcome.gamma if outcome.label.startswith("budget") else None,
                         "method": outcome.method,
                         "status": outcome.status,
                         "solve_time_s": round(outcome.solve_time_s, 4),
@@ -338,156 +386,67 @@ def run_study(
                         "reason": outcome.reason,
                     }
                     if outcome.solution is not None:
-                        set_data = uset.apply(base)
-                        ev = evaluate(set_data, outcome.solution)
-                        dist: Any = bank if sset == "box" else distribution
-                        res = simulate(set_data, outcome.solution, samples, distribution=dist, seed=seed)
-                        s = res.summary
-                        row.update(
-                            nominal_latency=ev.nominal_total_latency,
-                            worst_case_in_set=ev.total_latency,
-                            feasible_in_set=ev.feasible,
-                            on_time_rate=s["on_time_rate"],
-                            all_on_time_rate=s["all_on_time_rate"],
-                            late_visits=s["late_visits"],
-                            late_customers=s["late_customers"],
-                            mean_latency=s["mean_latency"],
-                            p95_latency=s.get("p95_latency"),
-                            max_latency=s["max_latency"],
-                            mean_idle_time=s["mean_idle_time"],
-                            max_lateness=s["max_lateness"],
-                        )
+                        law: Any = bank if sset == "box" else distribution
+                        row.update(_simulated(uset.apply(base), outcome.solution, samples, law, seed))
                     rows.append(row)
                     if writer is not None:
                         writer.write(row)
-    return rows
+    return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
-def format_table(rows: Sequence[dict[str, Any]]) -> str:
-    """The study as text: per instance and ε, one line per plan (own-set and box figures)."""
+#: Columns of :func:`robustness_table` taken from the box sample set (prefixed ``box_``).
+_BOX_COLUMNS = ("worst_case_in_set", "feasible_in_set", "on_time_rate", "late_visits", "mean_latency", "p95_latency")
+
+
+def robustness_table(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> pd.DataFrame:
+    """One row per instance, ε and plan: status, objective and late visits in the plan's own set
+    (``own_late_visits``; the box for the nominal plan, left empty), and its figures in the box (``box_*``)."""
+    frame = as_frame(rows, numeric=("epsilon", "objective", "late_visits", *_BOX_COLUMNS[2:]))
+    frame["relative"] = frame["relative"].map(_truthy)
+    frame["feasible_in_set"] = frame["feasible_in_set"].map(_truthy)
+    key = ["instance", "epsilon", "relative", "plan"]
+    nominal = frame["plan"] == "nominal"
+    own_rows = frame[(frame["sample_set"] == frame["plan"]) | (nominal & (frame["sample_set"] == "box"))]
+    own = own_rows.groupby(key, sort=False)[["status", "objective", "late_visits"]].first()
+    own = own.rename(columns={"late_visits": "own_late_visits"})
+    own.loc[own.index.get_level_values("plan") == "nominal", "own_late_visits"] = np.nan
+    box = frame[frame["sample_set"] == "box"].groupby(key, sort=False)[list(_BOX_COLUMNS)].first()
+    return own.join(box.add_prefix("box_"), how="left")
+
+
+def format_table(rows: pd.DataFrame | Sequence[dict[str, Any]]) -> str:
+    """:func:`robustness_table` as text: per instance and ε, one line per plan."""
 
     def num(v: Any, spec: str) -> str:
         width = int("".join(ch for ch in spec.split(".")[0] if ch.isdigit()) or 0)
         try:
             x = float(v)
         except (TypeError, ValueError):
-            return "-".rjust(width)
+            x = math.nan
         return format(x, spec) if math.isfinite(x) else "-".rjust(width)
 
-    by_plan: dict[tuple[str, str, str, str], dict[str, dict[str, Any]]] = {}
-    for r in rows:
-        k = (str(r["instance"]), str(r["epsilon"]), str(r["relative"]), str(r["plan"]))
-        by_plan.setdefault(k, {})[str(r["sample_set"])] = r
     header = (
         f"{'instance':<12} {'eps':>6} {'plan':<10} {'status':<10} {'worst-case':>11} "
         f"{'own late':>8} | {'box worst':>10} {'on-time':>9} {'late visits':>11} {'mean lat.':>10} {'p95 lat.':>10}"
     )
     lines = [header, "-" * len(header)]
-    note = "box worst: the plan's worst case in the box (* = some window can be missed in the box)"
     last = None
-    for (inst, eps, rel, plan), sets in by_plan.items():
-        if last is not None and last != (inst, eps, rel):
+    for r in records(robustness_table(rows)):
+        group = (r["instance"], r["epsilon"], r["relative"])
+        if last is not None and last != group:
             lines.append("")
-        last = (inst, eps, rel)
-        own = sets.get(plan) or sets.get("box") or next(iter(sets.values()))
-        box = sets.get("box", {})
-        own_late = "-" if plan == "nominal" else num(own.get("late_visits"), "8.0f")
-        eps_label = f"{float(eps):g}" + ("ρ" if _truthy(rel) else "")
+        last = group
+        eps_label = f"{r['epsilon']:g}" + ("ρ" if r["relative"] else "")
         lines.append(
-            f"{inst:<12} {eps_label:>6} {plan:<10} {own.get('status', '')!s:<10} "
-            f"{num(own.get('objective'), '11.2f')} {own_late:>8} |"
-            f"{num(box.get('worst_case_in_set'), '10.2f')}{' ' if _truthy(box.get('feasible_in_set')) else '*'}"
-            f"{num(box.get('on_time_rate'), '9.3%')} {num(box.get('late_visits'), '11.0f')} "
-            f"{num(box.get('mean_latency'), '10.2f')} {num(box.get('p95_latency'), '10.2f')}"
+            f"{r['instance']:<12} {eps_label:>6} {r['plan']:<10} {r['status']!s:<10} "
+            f"{num(r['objective'], '11.2f')} {num(r['own_late_visits'], '8.0f')} |"
+            f"{num(r['box_worst_case_in_set'], '10.2f')}{' ' if _truthy(r['box_feasible_in_set']) else '*'}"
+            f"{num(r['box_on_time_rate'], '9.3%')} {num(r['box_late_visits'], '11.0f')} "
+            f"{num(r['box_mean_latency'], '10.2f')} {num(r['box_p95_latency'], '10.2f')}"
         )
-    lines += ["", note]
+    lines += ["", "box worst: the plan's worst case in the box (* = some window can be missed in the box)"]
     return "\n".join(lines)
 
 
 def _truthy(value: Any) -> bool:
     return value is True or str(value).lower() in ("true", "1")
-
-
-def register(studies: Any) -> None:
-    """Add the ``robustness`` study."""
-    from rccvrptw.cli.common import nonnegative_int, positive_float, positive_int
-    from rccvrptw.simulate import DISTRIBUTIONS
-
-    p: argparse.ArgumentParser = studies.add_parser(
-        "robustness",
-        help="price of robustness: nominal, budget and box plans, simulated",
-        description="Plan nominal, budget (several Γ) and box plans for each instance and ε level, simulate "
-        "each plan on the samples of every set, and tabulate worst-case objective against on-time rate "
-        "and mean realised latency.",
-    )
-    p.add_argument(
-        "--instances",
-        nargs="+",
-        default=list(DEFAULT_INSTANCES),
-        metavar="NAME",
-        help="Potvin-Bengio names (rc_207.4), instance files, or synthetic-N (default: %(default)s)",
-    )
-    p.add_argument("--vehicles", type=positive_int, default=6, help="fleet for TSPTW files (default 6)")
-    p.add_argument("--capacity", type=positive_float, default=10.0, help="capacity for TSPTW files (default 10)")
-    p.add_argument(
-        "--epsilon",
-        type=positive_float,
-        nargs="+",
-        default=[1.0, 2.0, 5.0],
-        metavar="E",
-        help="deviation levels ε (default 1 2 5)",
-    )
-    p.add_argument("--relative", action="store_true", help="read the levels as ρ, with ε = ρ·d̄ per arc")
-    p.add_argument(
-        "--gammas", type=positive_int, nargs="+", default=[1, 2, 3], metavar="G", help="budgets Γ (default 1 2 3)"
-    )
-    p.add_argument("--samples", type=positive_int, default=10_000, help="executions per plan and set (default 10000)")
-    p.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform", help="deviation law (default uniform)")
-    p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
-    p.add_argument("--time-limit", type=positive_float, default=60.0, help="seconds per solve (default 60)")
-    p.add_argument(
-        "--output", default="results/robustness.csv", metavar="CSV", help="results CSV (default %(default)s)"
-    )
-    p.add_argument("--resume", action="store_true", help="keep the CSV's rows and run only the missing ones")
-    p.add_argument(
-        "--plot",
-        metavar="PNG|DIR",
-        help="also draw worst-case objective vs on-time rate and latency (a .png file, or a folder)",
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(func=run)
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run the robustness study from the command line; returns the exit code."""
-    import sys
-
-    from rccvrptw.bench.results import ResultsWriter
-
-    instances = [load_study_instance(s, vehicles=args.vehicles, capacity=args.capacity) for s in args.instances]
-    writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
-
-    def progress(line: str) -> None:
-        print(line, file=sys.stderr, flush=True)
-
-    run_study(
-        instances,
-        args.epsilon,
-        args.gammas,
-        relative=args.relative,
-        samples=args.samples,
-        distribution=args.distribution,
-        seed=args.seed,
-        time_limit=args.time_limit,
-        writer=writer,
-        progress=None if args.quiet else progress,
-    )
-    rows = writer.rows()
-    print(format_table(rows))
-    print(f"wrote {args.output} ({len(rows)} rows)")
-    if args.plot:
-        from rccvrptw.plotting.robustness import save_robustness_figure
-
-        written = save_robustness_figure(rows, args.plot)
-        print(f"wrote {written}")
-    return 0

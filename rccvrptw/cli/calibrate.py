@@ -21,7 +21,7 @@ def _level(text: str) -> float:
 def register(sub: Any) -> None:
     """Add the ``calibrate`` subcommand."""
     from rccvrptw.calibration import CALIBRATION_METHODS
-    from rccvrptw.cli.common import positive_int
+    from rccvrptw.cli.arguments import positive_int
 
     p: argparse.ArgumentParser = sub.add_parser(
         "calibrate",
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from rccvrptw.calibration import calibrate, read_samples
-    from rccvrptw.io import atomic_write_text
+    from rccvrptw.io.atomic import atomic_write_text
 
     samples = read_samples(args.samples, sep=args.sep)
     cal = calibrate(samples, method=args.method, quantile=args.quantile, min_samples=args.min_samples)

@@ -3,58 +3,23 @@
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Any
 
+from rccvrptw.cli.arguments import nonnegative_float, nonnegative_int, positive_float, positive_int
 from rccvrptw.errors import InputError
 from rccvrptw.io import FORMATS, detect_format, read_instance
 from rccvrptw.problem import ProblemData
 
-__all__ = ["add_instance_arguments", "load_instance", "positive_float", "positive_int"]
-
-
-def positive_float(text: str) -> float:
-    """argparse type: a positive finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
-    return value
-
-
-def nonnegative_float(text: str) -> float:
-    """argparse type: a non-negative finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (value >= 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
-
-
-def nonnegative_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be non-negative, got {value}")
-    return value
+__all__ = [
+    "add_instance_arguments",
+    "add_uncertainty_arguments",
+    "load_instance",
+    "nonnegative_float",
+    "nonnegative_int",
+    "positive_float",
+    "positive_int",
+    "uncertainty_fields",
+]
 
 
 def add_instance_arguments(parser: argparse.ArgumentParser) -> None:

@@ -10,7 +10,8 @@ __all__ = ["register", "run"]
 
 def register(sub: Any) -> None:
     """Add the ``simulate`` subcommand."""
-    from rccvrptw.cli.common import add_instance_arguments, nonnegative_int, positive_float, positive_int
+    from rccvrptw.cli.arguments import nonnegative_int, positive_float, positive_int
+    from rccvrptw.cli.common import add_instance_arguments
     from rccvrptw.simulate import DISTRIBUTIONS
 
     p: argparse.ArgumentParser = sub.add_parser(
@@ -53,16 +54,16 @@ def run(args: argparse.Namespace) -> int:
 
     from rccvrptw.calibration import read_samples
     from rccvrptw.cli.common import load_instance
-    from rccvrptw.io import atomic_write_text, read_solution
+    from rccvrptw.io import read_solution
+    from rccvrptw.io.atomic import atomic_write_text
     from rccvrptw.simulate import simulate
-    from rccvrptw.uncertainty import uncertainty_set_of
 
     data = load_instance(args)
     solution = read_solution(args.solution, data)
     distribution: Any = read_samples(args.observed) if args.observed else args.distribution
     result = simulate(data, solution, args.samples, distribution=distribution, seed=args.seed, scale=float(args.scale))
     visited = len(solution.customers())
-    print(f"{data.name}: plan {args.solution}, set {uncertainty_set_of(data).describe()}")
+    print(f"{data.name}: plan {args.solution}, set {data.uncertainty.describe()}")
     if visited < data.num_customers:
         print(f"note: the plan visits {visited} of {data.num_customers} customers; only those are simulated")
     print(result.report())
@@ -72,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
             "instance": data.name,
             "instance_file": str(args.instance),
             "solution_file": str(args.solution),
-            "uncertainty": uncertainty_set_of(data).describe(),
+            "uncertainty": data.uncertainty.describe(),
             "budget": data.budget,
             "seed": args.seed,
             **doc,

@@ -1,17 +1,26 @@
-"""Parameters of the hybrid genetic search: one frozen, validated dataclass per component."""
+"""Parameters of the hybrid genetic search: one frozen, validated dataclass per component.
+
+:class:`HgsParams` is what ``solve(data, method="hgs", ...)`` takes: the stopping options,
+the seed, and every component's fields by their own names.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from rccvrptw.errors import InputError
+from rccvrptw.hgs.statistics import IterationRecord
 
-__all__ = ["NeighbourhoodParams", "PenaltyParams", "PopulationParams", "SearchParams", "SolveParams"]
+__all__ = ["HgsParams", "NeighbourhoodParams", "PenaltyParams", "PopulationParams", "SearchParams", "SolveParams"]
+
+_SECTIONS = ("population", "penalty", "neighbourhood", "search")
 
 
 def _check(cond: bool, message: str) -> None:
@@ -158,28 +167,133 @@ class SolveParams:
     def from_kwargs(cls, **kwargs: Any) -> SolveParams:
         """Build from flat names (``min_pop_size=10, num_neighbours=30...``); unknown names are errors."""
         parts: dict[str, dict[str, Any]] = {}
-        for comp in dataclasses.fields(cls):
-            typ = {"population": PopulationParams, "penalty": PenaltyParams}.get(comp.name)
-            typ = typ or {"neighbourhood": NeighbourhoodParams, "search": SearchParams}[comp.name]
+        for name, typ in _COMPONENTS.items():
             names = {f.name for f in dataclasses.fields(typ)}
-            parts[comp.name] = {k: kwargs.pop(k) for k in list(kwargs) if k in names}
+            parts[name] = {k: kwargs.pop(k) for k in list(kwargs) if k in names}
         if kwargs:
             raise InputError(f"method 'hgs': unknown option(s) {sorted(kwargs)}")
-        return cls(
-            population=PopulationParams(**parts["population"]),
-            penalty=PenaltyParams(**parts["penalty"]),
-            neighbourhood=NeighbourhoodParams(**parts["neighbourhood"]),
-            search=SearchParams(**parts["search"]),
-        )
+        return cls(**{name: typ(**parts[name]) for name, typ in _COMPONENTS.items()})
 
     @classmethod
     def from_toml(cls, path: str | Path) -> SolveParams:
         """Read ``[population]``, ``[penalty]``, ``[neighbourhood]``, ``[search]`` tables from a TOML file."""
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-        flat: dict[str, Any] = {}
-        for section, values in doc.items():
-            if section not in {"population", "penalty", "neighbourhood", "search"} or not isinstance(values, dict):
-                raise InputError(f"{path}: unknown section [{section}]; use population, penalty, neighbourhood, search")
-            flat.update(values)
-        return cls.from_kwargs(**flat)
+        return cls.from_kwargs(**_read_toml(path))
+
+    def flat(self) -> dict[str, Any]:
+        """Every component field by its own name (the inverse of :meth:`from_kwargs`)."""
+        return {k: v for name in _COMPONENTS for k, v in dataclasses.asdict(getattr(self, name)).items()}
+
+
+_COMPONENTS: dict[str, type] = {
+    "population": PopulationParams,
+    "penalty": PenaltyParams,
+    "neighbourhood": NeighbourhoodParams,
+    "search": SearchParams,
+}
+
+
+def _read_toml(path: str | Path) -> dict[str, Any]:
+    """The component tables of a TOML file, flattened to field names."""
+    with open(path, "rb") as fh:
+        doc = tomllib.load(fh)
+    flat: dict[str, Any] = {}
+    for section, values in doc.items():
+        if section not in _SECTIONS or not isinstance(values, dict):
+            raise InputError(f"{path}: unknown section [{section}]; use {', '.join(_SECTIONS)}")
+        flat.update(values)
+    return flat
+
+
+def _is_integer(value: object) -> bool:
+    return not isinstance(value, bool) and isinstance(value, numbers.Integral)
+
+
+def _check_count(name: str, value: int | None, least: int) -> None:
+    ok = value is None or (_is_integer(value) and value >= least)
+    what = "a non-negative" if least == 0 else "a positive"
+    _check(ok, f"{name}: must be {what} integer or None, got {value!r}")
+
+
+@dataclass(frozen=True)
+class HgsParams:
+    """Options of ``solve(data, method="hgs")``; every component field is accepted by its name.
+
+    Parameters
+    ----------
+    seed
+        Seed of the search's ``numpy.random.Generator``; same seed and iteration-based
+        stopping ⇒ same result.
+    max_iterations
+        Offspring generated after the initial population (``None``: no limit).
+    max_no_improvement
+        Consecutive iterations without a better feasible plan (``None``: no limit). With
+        neither, no time limit and no ``stop``, the search stops after
+        ``DEFAULT_NO_IMPROVEMENT`` iterations without improvement.
+    callback
+        Called with every iteration's :class:`IterationRecord`.
+    min_pop_size ... constructed
+        The fields of :class:`PopulationParams`, :class:`PenaltyParams`,
+        :class:`NeighbourhoodParams` and :class:`SearchParams`.
+    solve_params
+        All component fields at once, instead of giving them one by one.
+    """
+
+    seed: int = 0
+    max_iterations: int | None = None
+    max_no_improvement: int | None = None
+    callback: Callable[[IterationRecord], None] | None = None
+    # PopulationParams
+    min_pop_size: int = PopulationParams.min_pop_size
+    generation_size: int = PopulationParams.generation_size
+    num_elite: int = PopulationParams.num_elite
+    num_close: int = PopulationParams.num_close
+    initial_size_factor: int = PopulationParams.initial_size_factor
+    # PenaltyParams
+    target_feasible: float = PenaltyParams.target_feasible
+    penalty_increase: float = PenaltyParams.penalty_increase
+    penalty_decrease: float = PenaltyParams.penalty_decrease
+    update_frequency: int = PenaltyParams.update_frequency
+    repair_probability: float = PenaltyParams.repair_probability
+    repair_booster: float = PenaltyParams.repair_booster
+    initial_time_warp: float | None = PenaltyParams.initial_time_warp
+    initial_capacity: float | None = PenaltyParams.initial_capacity
+    # NeighbourhoodParams
+    num_neighbours: int = NeighbourhoodParams.num_neighbours
+    weight_wait_time: float = NeighbourhoodParams.weight_wait_time
+    weight_time_warp: float = NeighbourhoodParams.weight_time_warp
+    swap_star: bool = NeighbourhoodParams.swap_star
+    # SearchParams
+    split_load_factor: float = SearchParams.split_load_factor
+    constructed: int = SearchParams.constructed
+    solve_params: SolveParams | None = None
+
+    def __post_init__(self) -> None:
+        seed = self.seed
+        _check(_is_integer(seed) and seed >= 0, f"seed: must be a non-negative integer, got {seed!r}")
+        _check_count("max_iterations", self.max_iterations, 0)
+        _check_count("max_no_improvement", self.max_no_improvement, 1)
+        _check(self.callback is None or callable(self.callback), f"callback: must be callable, got {self.callback!r}")
+        if self.solve_params is None:
+            SolveParams.from_kwargs(**self._flat())  # validates every component field
+            return
+        _check(
+            isinstance(self.solve_params, SolveParams),
+            f"solve_params: expected SolveParams, got {type(self.solve_params).__name__}",
+        )
+        given = sorted(k for k, v in self._flat().items() if v != HgsParams.__dataclass_fields__[k].default)
+        _check(not given, f"method 'hgs': give either solve_params or individual options, not both ({given})")
+
+    def _flat(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in SolveParams().flat()}
+
+    @property
+    def components(self) -> SolveParams:
+        """The component parameters (``solve_params`` when given)."""
+        if self.solve_params is not None:
+            return self.solve_params
+        return SolveParams.from_kwargs(**self._flat())
+
+    @classmethod
+    def from_toml(cls, path: str | Path, **options: Any) -> HgsParams:
+        """Component fields from a TOML file (as :meth:`SolveParams.from_toml`), plus ``options``."""
+        return cls(**{**_read_toml(path), **options})

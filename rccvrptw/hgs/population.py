@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rccvrptw.hgs.params import PopulationParams
+from rccvrptw.schedule import TOLERANCE
+
+if TYPE_CHECKING:
+    from rccvrptw.hgs.penalty import CostEvaluator
 
 __all__ = ["FEASIBLE_TOL", "Individual", "Population", "broken_pairs_distance"]
 
-#: Time warp and capacity excess at or below this count as feasible.
-FEASIBLE_TOL = 1e-9
+#: Time warp and capacity excess at or below this count as feasible (the schedule's tolerance).
+FEASIBLE_TOL = TOLERANCE
 
 IntArray = NDArray[np.int64]
 
@@ -48,13 +53,19 @@ class Individual:
         self.pred = pred
 
     @property
+    def time_feasible(self) -> bool:
+        """No time warp (every window and the return kept in the worst case)."""
+        return self.warp <= FEASIBLE_TOL
+
+    @property
+    def capacity_feasible(self) -> bool:
+        """No capacity excess."""
+        return self.excess <= FEASIBLE_TOL
+
+    @property
     def feasible(self) -> bool:
         """No time warp and no capacity excess."""
-        return self.warp <= FEASIBLE_TOL and self.excess <= FEASIBLE_TOL
-
-    def cost(self, penalty_time_warp: float, penalty_capacity: float) -> float:
-        """Penalised cost (the latency when feasible)."""
-        return self.latency + penalty_time_warp * self.warp + penalty_capacity * self.excess
+        return self.time_feasible and self.capacity_feasible
 
     def routes(self) -> list[list[int]]:
         """Non-empty routes as lists of internal customer indices."""
@@ -92,7 +103,7 @@ class _SubPopulation:
     def __len__(self) -> int:
         return len(self.members)
 
-    def add(self, ind: Individual, pt: float, pc: float) -> None:
+    def add(self, ind: Individual, cost: CostEvaluator) -> None:
         m = len(self.members)
         if m >= self.dist.shape[0]:
             grown = np.zeros((2 * m, 2 * m))
@@ -104,8 +115,8 @@ class _SubPopulation:
         self.dist[m, m] = 0.0
         self.members.append(ind)
         if len(self.members) > self.params.min_pop_size + self.params.generation_size:
-            self._select_survivors(pt, pc)
-        self.update_fitness(pt, pc)
+            self._select_survivors(cost)
+        self.update_fitness(cost)
 
     def _remove(self, i: int) -> None:
         m = len(self.members)
@@ -122,7 +133,7 @@ class _SubPopulation:
         k = min(self.params.num_close, m - 1)
         return np.sort(d, axis=1)[:, :k].mean(axis=1)
 
-    def update_fitness(self, pt: float, pc: float) -> None:
+    def update_fitness(self, cost: CostEvaluator) -> None:
         """Biased fitness: cost rank plus diversity rank weighted by ``1 − num_elite / size``."""
         m = len(self.members)
         if m == 0:
@@ -131,7 +142,7 @@ class _SubPopulation:
         if m == 1:
             self.fitness = np.zeros(1)
             return
-        costs = np.array([ind.cost(pt, pc) for ind in self.members])
+        costs = np.array([cost.cost(ind) for ind in self.members])
         div = self._diversity()
         cost_rank = np.empty(m)
         cost_rank[np.argsort(costs, kind="stable")] = np.arange(m) / (m - 1)
@@ -140,9 +151,9 @@ class _SubPopulation:
         weight = max(0.0, 1.0 - self.params.num_elite / m)
         self.fitness = cost_rank + weight * div_rank
 
-    def _select_survivors(self, pt: float, pc: float) -> None:
+    def _select_survivors(self, cost: CostEvaluator) -> None:
         while len(self.members) > self.params.min_pop_size:
-            self.update_fitness(pt, pc)
+            self.update_fitness(cost)
             m = len(self.members)
             d = self.dist[:m, :m].copy()
             np.fill_diagonal(d, np.inf)
@@ -171,13 +182,13 @@ class Population:
     def __len__(self) -> int:
         return len(self.feasible) + len(self.infeasible)
 
-    def add(self, ind: Individual, pt: float, pc: float) -> None:
+    def add(self, ind: Individual, cost: CostEvaluator) -> None:
         """Insert into the matching sub-population (survivor selection when it is full)."""
-        (self.feasible if ind.feasible else self.infeasible).add(ind, pt, pc)
+        (self.feasible if ind.feasible else self.infeasible).add(ind, cost)
 
-    def update_penalties(self, pt: float, pc: float) -> None:
+    def update_costs(self, cost: CostEvaluator) -> None:
         """Recompute fitness after the penalties changed (infeasible costs depend on them)."""
-        self.infeasible.update_fitness(pt, pc)
+        self.infeasible.update_fitness(cost)
 
     def select(self, rng: np.random.Generator) -> Individual:
         """Binary tournament on biased fitness over both sub-populations."""
@@ -193,11 +204,11 @@ class Population:
         a, b = pick(), pick()
         return a[1] if a[0] <= b[0] else b[1]
 
-    def average_cost(self, pt: float, pc: float) -> tuple[float, float]:
+    def average_cost(self, cost: CostEvaluator) -> tuple[float, float]:
         """Average penalised cost of the feasible and infeasible sub-populations (nan if empty)."""
         out = []
         for sub in (self.feasible, self.infeasible):
-            out.append(float(np.mean([m.cost(pt, pc) for m in sub.members])) if sub.members else math.nan)
+            out.append(float(np.mean([cost.cost(m) for m in sub.members])) if sub.members else math.nan)
         return out[0], out[1]
 
     def feasible_members(self) -> list[Individual]:

@@ -1,21 +1,18 @@
-"""Stopping criteria: small callables ``criterion(best_cost) -> bool``, combinable with ``|``."""
+"""Stopping criteria: small callables ``criterion(best_cost) -> bool``, combinable with ``|``.
+
+Any :class:`rccvrptw.methods.StoppingCriterion` (the protocol ``solve(stop=...)`` takes) can
+be combined with these.
+"""
 
 from __future__ import annotations
 
 import math
 import time
-from typing import Protocol, runtime_checkable
 
 from rccvrptw.errors import InputError
+from rccvrptw.methods import StoppingCriterion
 
 __all__ = ["MaxIterations", "MaxRuntime", "MultipleCriteria", "NoImprovement", "StoppingCriterion"]
-
-
-@runtime_checkable
-class StoppingCriterion(Protocol):
-    """Called once per iteration with the best feasible cost so far (``inf`` if none)."""
-
-    def __call__(self, best_cost: float) -> bool: ...  # pragma: no cover
 
 
 class MaxRuntime:
@@ -26,6 +23,14 @@ class MaxRuntime:
             raise InputError(f"time_limit: must be a positive number of seconds, got {max_runtime!r}")
         self.max_runtime = float(max_runtime)
         self._start = time.perf_counter()
+
+    @classmethod
+    def until(cls, deadline: float) -> MaxRuntime:
+        """Stop at ``deadline`` (a ``time.perf_counter()`` value; already passed: stop at once)."""
+        criterion = cls.__new__(cls)
+        criterion._start = time.perf_counter()
+        criterion.max_runtime = max(0.0, deadline - criterion._start)
+        return criterion
 
     @property
     def elapsed(self) -> float:

@@ -1,22 +1,23 @@
-"""MILP formulations of the RCCVRPTW, built with Pyomo and solved by HiGHS by default.
+"""``method="milp"``: MILP formulations of the RCCVRPTW, built with Pyomo and solved by HiGHS by default.
 
-``FORMULATIONS`` maps a formulation name to its builder ``ProblemData -> BuiltModel``.
-``SOLVER_FORMULATIONS`` names exact methods that are not one Pyomo model (``"setpart"``:
-branch-and-price, :mod:`rccvrptw.milp.setpart`); :func:`solve_milp` dispatches them too.
+``FORMULATIONS`` maps a formulation name to its builder ``ProblemData -> BuiltModel``:
+``"strong"`` (the default; any uncertainty set and fleet), ``"seed"`` (the seed paper's
+model, box uncertainty only) and the ablations of the strong model. The method is
+registered as :data:`METHOD`; :func:`solve_milp` is the direct entry point (tests, studies).
+Branch-and-price is a method of its own (``method="bp"``).
 """
 
 from __future__ import annotations
 
-import dataclasses
+import math
 import time
 from collections.abc import Callable
-from typing import Literal, TypeAlias
 
 from rccvrptw.errors import InputError
-from rccvrptw.evaluate import Solution, evaluate
-from rccvrptw.milp.base import BuiltModel, check_formulation, solve_built
-from rccvrptw.milp.seed import build_seed_model
-from rccvrptw.milp.solver import MilpOptions
+from rccvrptw.evaluate import Solution
+from rccvrptw.methods import Context, Method
+from rccvrptw.milp.base import FORMULATION_NAMES, BuiltModel, MilpInfo, MilpParams, ModelSize, solve_built
+from rccvrptw.milp.seed import build_seed_model, seed_supports
 from rccvrptw.milp.strong import (
     build_strong_bigm_model,
     build_strong_model,
@@ -27,137 +28,129 @@ from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 
 __all__ = [
-    "ALL_FORMULATIONS",
     "FORMULATIONS",
-    "SOLVER_FORMULATIONS",
-    "WARM_STARTS",
-    "MilpOptions",
-    "WarmStart",
+    "METHOD",
+    "BuiltModel",
+    "MilpInfo",
+    "MilpParams",
+    "ModelSize",
     "build_model",
-    "resolve_warm_start",
     "solve_milp",
+    "supports",
 ]
 
-#: Named sources of a MIP start (besides ``None`` and a :class:`Solution`).
-WARM_STARTS = ("auto", "construct", "hgs", "none")
-WarmStart: TypeAlias = Literal["auto", "construct", "hgs", "none"] | Solution | None
-
 FORMULATIONS: dict[str, Callable[[ProblemData], BuiltModel]] = {
-    "seed": build_seed_model,
     "strong": build_strong_model,
+    "seed": build_seed_model,
     "strong-bigm": build_strong_bigm_model,
     "strong-pos": build_strong_position_model,
     "strong-plain": build_strong_plain_model,
 }
+assert tuple(FORMULATIONS) == FORMULATION_NAMES, "MilpParams validates against FORMULATION_NAMES"
 
-#: Formulations solved by their own algorithm rather than as one Pyomo model.
-SOLVER_FORMULATIONS: tuple[str, ...] = ("setpart",)
-
-#: Every name accepted by :func:`solve_milp` (``--formulation`` / ``--formulations``).
-ALL_FORMULATIONS: tuple[str, ...] = (*FORMULATIONS, *SOLVER_FORMULATIONS)
+#: The least time handed to the solver once the model is built (it must return the MIP start).
+_MIN_SOLVER_SECONDS = 0.01
 
 
 def build_model(data: ProblemData, formulation: str = "strong") -> BuiltModel:
-    """Build the Pyomo model of ``data`` in the named formulation."""
-    check_formulation(formulation, FORMULATIONS)
+    """Build the Pyomo model of ``data`` in the named formulation.
+
+    Raises
+    ------
+    InputError
+        For an unknown formulation, or one that cannot represent ``data`` (the seed model
+        and a budget).
+    """
+    MilpParams(formulation=formulation)  # the one check of the name
     return FORMULATIONS[formulation](data)
+
+
+def supports(data: ProblemData) -> str | None:
+    """Every instance has a MILP: the strong formulation handles nominal, box and budget sets and any fleet.
+
+    The seed formulation's own limit (box only) depends on the parameters and is checked by
+    the runner (:func:`rccvrptw.milp.seed.seed_supports`).
+    """
+    return None
+
+
+def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
+    """The runner of ``method="milp"``: build the model, solve it with the context's limits and start.
+
+    Raises
+    ------
+    InputError
+        When the formulation cannot represent ``data`` (the seed model and a budget).
+    """
+    if params.formulation == "seed":
+        reason = seed_supports(data)
+        if reason is not None:
+            raise InputError(reason)
+    t0 = time.perf_counter()
+    built = FORMULATIONS[params.formulation](data)
+    build_time = time.perf_counter() - t0
+    return solve_built(
+        data,
+        built,
+        params,
+        time_limit=_solver_time_limit(ctx, build_time),
+        initial_solution=ctx.initial_solution,
+        warm_start=ctx.warm_start,
+        build_time=build_time,
+    )
+
+
+def _solver_time_limit(ctx: Context, build_time: float) -> float | None:
+    """Seconds left for the solver once the model is built (``None``: no limit)."""
+    left = math.inf
+    if ctx.time_limit is not None:
+        left = ctx.time_limit - build_time
+    if math.isfinite(ctx.deadline):
+        left = min(left, ctx.deadline - time.perf_counter())
+    return None if math.isinf(left) else max(left, _MIN_SOLVER_SECONDS)
 
 
 def solve_milp(
     data: ProblemData,
-    formulation: str = "strong",
-    options: MilpOptions | None = None,
+    params: MilpParams | None = None,
     *,
+    time_limit: float | None = None,
     initial_solution: Solution | None = None,
-    warm_start: WarmStart = "auto",
 ) -> Result:
-    """Build and solve the MILP; the incumbent is re-checked by the evaluator.
+    """Build and solve the MILP of ``data``; the incumbent is re-checked by the evaluator.
 
     Parameters
     ----------
     data
         The instance.
-    formulation
-        A name in :data:`FORMULATIONS`, or ``"setpart"`` (branch-and-price on the
-        route-based set-partitioning model, nominal and box uncertainty).
-    options
-        Solver, time limit, gap, threads, log.
+    params
+        Formulation, solver, gap, threads, log (default :class:`MilpParams()`: the strong
+        model on HiGHS).
+    time_limit
+        Seconds for building and solving (``None``: no limit).
     initial_solution
-        A feasible plan handed to the solver as a MIP start (same as ``warm_start=plan``).
-    warm_start
-        Where the MIP start comes from: ``"construct"`` (the insertion heuristic),
-        ``"hgs"`` (hybrid genetic search), ``None``/``"none"`` (no start), a
-        :class:`~rccvrptw.evaluate.Solution`, or ``"auto"`` (default: ``"construct"`` for the
-        strong formulations, none for the seed model, which is kept as published).
-        The heuristic's time counts in ``runtime_s``.
+        A feasible plan handed to the solver as a MIP start (``Result.info.warm_start`` is
+        then ``"given"``); the result is never worse than it.
     """
-    options = options or MilpOptions()
-    check_formulation(formulation, dict.fromkeys(ALL_FORMULATIONS))
-    t0 = time.perf_counter()
-    if initial_solution is not None:
-        warm_start = initial_solution
-    if formulation in SOLVER_FORMULATIONS:
-        from rccvrptw.milp.setpart import check_setpart_input
-
-        check_setpart_input(data, options)
-    start, label = resolve_warm_start(data, warm_start, formulation, options.time_limit)
-    warm_time = time.perf_counter() - t0
-    if formulation in SOLVER_FORMULATIONS:
-        from rccvrptw.milp.setpart import solve_setpart
-
-        remaining = None if options.time_limit is None else max(1e-3, options.time_limit - warm_time)
-        result = solve_setpart(data, dataclasses.replace(options, time_limit=remaining), initial_solution=start)
-        result.extra["warm_start"] = label
-        result.extra["warm_start_time_s"] = warm_time
-        if start is not None:
-            result.extra["warm_start_objective"] = evaluate(data, start).total_latency
-        return dataclasses.replace(result, runtime_s=result.runtime_s + warm_time)
-    t1 = time.perf_counter()
-    built = FORMULATIONS[formulation](data)
-    result = solve_built(data, built, options, initial_solution=start, build_time=time.perf_counter() - t1)
-    result.extra["warm_start"] = label
-    result.extra["warm_start_time_s"] = warm_time
-    if start is not None:
-        result.extra["warm_start_objective"] = evaluate(data, start).total_latency
-    return dataclasses.replace(result, runtime_s=result.runtime_s + warm_time)
+    if time_limit is not None and (
+        isinstance(time_limit, bool) or not isinstance(time_limit, int | float) or not 0 < time_limit < math.inf
+    ):
+        raise InputError(f"time_limit: must be a positive number of seconds or None, got {time_limit!r}")
+    ctx = Context.starting_now(
+        time_limit,
+        initial_solution=initial_solution,
+        warm_start="none" if initial_solution is None else "given",
+    )
+    return run(data, params if params is not None else MilpParams(), ctx)
 
 
-def resolve_warm_start(
-    data: ProblemData, warm_start: WarmStart, formulation: str, time_limit: float | None = None
-) -> tuple[Solution | None, str]:
-    """Turn a ``warm_start`` choice into a plan (or ``None``) and a label for reports.
-
-    Raises
-    ------
-    InputError
-        For an unknown choice, or ``"hgs"`` when :mod:`rccvrptw.hgs` is not installed.
-    """
-    if isinstance(warm_start, Solution):
-        return warm_start, "given"
-    if warm_start is None or warm_start == "none":
-        return None, "none"
-    if not isinstance(warm_start, str) or warm_start not in WARM_STARTS:
-        raise InputError(
-            f"warm_start {warm_start!r}: unknown; use one of "
-            f"{', '.join(repr(w) for w in WARM_STARTS)}, None or a Solution"
-        )
-    if warm_start == "auto":
-        warm_start = "none" if formulation == "seed" else "construct"
-        if warm_start == "none":
-            return None, "none"
-    budget = 2.0 if time_limit is None else max(0.05, min(2.0, 0.1 * time_limit))
-    if warm_start == "construct":
-        from rccvrptw.construct import construct
-
-        return construct(data, time_limit=budget), "construct"
-    try:
-        from rccvrptw.hgs import solve_hgs  # type: ignore[attr-defined]
-    except ImportError as exc:
-        raise InputError(
-            "warm_start 'hgs': the hybrid genetic search (rccvrptw.hgs) is not available in this installation; "
-            f"use warm_start='construct' ({exc})"
-        ) from exc
-    hgs_limit = 10.0 if time_limit is None else max(0.1, 0.2 * time_limit)
-    res = solve_hgs(data, time_limit=hgs_limit, seed=0)
-    sol = res.solution if res.solution is not None and res.is_feasible() else None
-    return sol, "hgs"
+METHOD = Method(
+    name="milp",
+    params=MilpParams,
+    run=run,
+    supports=supports,
+    exact=True,
+    accepts_stop=False,
+    accepts_initial_solution=True,
+    description="Pyomo MILP (strong formulation by default, or the seed paper's), solved by HiGHS or any Pyomo solver",
+)

@@ -1,9 +1,16 @@
-"""What every formulation provides, and the one MILP solve path shared by all of them."""
+"""What every formulation provides, the method's parameters and information, and the one solve path.
+
+A formulation is a builder ``ProblemData -> BuiltModel``: a Pyomo model plus how to read
+routes from its variables and how to write a plan into them (a MIP start). Every
+formulation is solved by :func:`solve_built`, which re-checks the incumbent with the one
+verification policy of the library (:func:`rccvrptw.evaluate.verified`).
+"""
 
 from __future__ import annotations
 
 import logging
 import time
+import types
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -11,13 +18,149 @@ from typing import Any
 import pyomo.environ as pyo
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
-from rccvrptw.evaluate import Solution, evaluate
+from rccvrptw.evaluate import Solution, evaluate, verified
+from rccvrptw.milp.solver import RawSolve, run_model
 from rccvrptw.problem import ProblemData
-from rccvrptw.result import Result
+from rccvrptw.result import Result, Status
 
-__all__ = ["BuiltModel", "follow_successors", "solve_built"]
+__all__ = [
+    "FORMULATION_NAMES",
+    "MODEL_OBJECTIVE_RTOL",
+    "BuiltModel",
+    "MilpInfo",
+    "MilpParams",
+    "ModelSize",
+    "follow_successors",
+    "solve_built",
+]
 
 log = logging.getLogger(__name__)
+
+#: Every formulation of ``method="milp"``: the default, the seed paper's model, the ablations.
+FORMULATION_NAMES: tuple[str, ...] = ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain")
+
+#: Relative slack allowed between a model's objective and the evaluator's latency of the same
+#: routes: the solver's primal feasibility tolerance accumulates along a route's latency chain.
+MODEL_OBJECTIVE_RTOL = 1e-5
+
+
+@dataclass(frozen=True)
+class MilpParams:
+    """Options of ``method="milp"`` (a Pyomo model solved by HiGHS or any Pyomo solver).
+
+    Parameters
+    ----------
+    formulation
+        ``"strong"`` (default: vehicle types, flows, per-arc big-M, layered latencies for a
+        budget), ``"seed"`` (the seed paper's three-index model, box uncertainty only) or an
+        ablation of the strong model: ``"strong-bigm"`` (no time flow), ``"strong-pos"``
+        (position flows added), ``"strong-plain"`` (no latency flow, tightening or time flow).
+    solver
+        Pyomo solver name; ``"highs"`` (default) uses highspy and accepts a MIP start.
+    gap
+        Relative optimality gap; the default 1e-6 is tighter than HiGHS's own so that
+        ``optimal`` means optimal.
+    threads
+        Solver threads (``None``: the solver's default).
+    log
+        Stream the solver's log to the console.
+    solver_options
+        Extra solver-specific options, passed through unchanged.
+    """
+
+    formulation: str = "strong"
+    solver: str = "highs"
+    gap: float = 1e-6
+    threads: int | None = None
+    log: bool = False
+    solver_options: Mapping[str, Any] | None = None
+
+    def __post_init__(self) -> None:
+        if self.formulation == "setpart":
+            raise InputError(
+                "formulation 'setpart': branch-and-price is its own method now; use method='bp' "
+                f"(formulations of method 'milp': {', '.join(FORMULATION_NAMES)})"
+            )
+        if self.formulation not in FORMULATION_NAMES:
+            raise InputError(f"formulation {self.formulation!r}: unknown; choose one of {', '.join(FORMULATION_NAMES)}")
+        if not self.solver or not isinstance(self.solver, str):
+            raise InputError(f"solver: expected a Pyomo solver name such as 'highs', got {self.solver!r}")
+        if isinstance(self.gap, bool) or not isinstance(self.gap, int | float) or not (0 <= self.gap < 1):
+            raise InputError(f"gap: relative gap must be a number in [0, 1), got {self.gap!r}")
+        if self.threads is not None and (
+            isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1
+        ):
+            raise InputError(
+                f"threads: must be a positive integer or None (the solver's default), got {self.threads!r}"
+            )
+        if not isinstance(self.log, bool):
+            raise InputError(f"log: expected True or False, got {self.log!r}")
+        if self.solver_options is not None:
+            if not isinstance(self.solver_options, Mapping) or not all(isinstance(k, str) for k in self.solver_options):
+                raise InputError(
+                    f"solver_options: expected a mapping from option names to values, got {self.solver_options!r}"
+                )
+            object.__setattr__(self, "solver_options", types.MappingProxyType(dict(self.solver_options)))
+
+
+@dataclass(frozen=True)
+class ModelSize:
+    """Size of a built model.
+
+    Attributes
+    ----------
+    variables, constraints, binaries
+        Counts in the Pyomo model.
+    arcs
+        Arcs ``(i, j)`` kept after elimination (``None`` for the seed model, which keeps all).
+    arcs_removed
+        Customer-to-customer arcs eliminated by preprocessing.
+    vehicle_types
+        Distinct capacities the arcs are indexed by (the seed model indexes by vehicle).
+    latency_layers
+        Latency variables per customer (``1`` nominal / box, ``Γ + 1`` capped for a budget).
+    """
+
+    variables: int
+    constraints: int
+    binaries: int
+    arcs: int | None = None
+    arcs_removed: int = 0
+    vehicle_types: int | None = None
+    latency_layers: int = 1
+
+
+@dataclass(frozen=True)
+class MilpInfo:
+    """What ``method="milp"`` reports besides the common fields of the result (``Result.info``).
+
+    Attributes
+    ----------
+    formulation, solver
+        What was solved, and by which solver.
+    build_time_s, solve_time_s
+        Seconds spent building the Pyomo model and in the solver.
+    solver_message
+        The solver's termination condition.
+    warm_start
+        Where the MIP start came from (``"none"``, ``"given"``, ``"construct"``, ``"hgs"``).
+    warm_start_objective
+        Worst-case latency of the MIP start (``None`` without a feasible one).
+    start_accepted
+        Whether the solver accepted the MIP start (``None``: no start given to it).
+    size
+        Model statistics.
+    """
+
+    formulation: str
+    solver: str
+    build_time_s: float
+    solve_time_s: float
+    solver_message: str
+    warm_start: str
+    warm_start_objective: float | None
+    start_accepted: bool | None
+    size: ModelSize
 
 
 @dataclass(frozen=True)
@@ -31,18 +174,26 @@ class BuiltModel:
     routes
         Reads the routes from the loaded variable values.
     start
-        Maps a solution to variable values (a MIP start).
+        Maps a feasible plan to variable values (a MIP start; empty: not usable).
     name
         Formulation name.
-    info
-        Model statistics (arcs removed, ...), reported in the result's ``extra``.
+    size
+        Model statistics.
     """
 
     model: pyo.ConcreteModel
     routes: Callable[[], Solution]
     start: Callable[[Solution], Mapping[Any, float]]
     name: str
-    info: Mapping[str, Any] | None = None
+    size: ModelSize
+
+
+def model_size(model: pyo.ConcreteModel, **stats: Any) -> ModelSize:
+    """Count the variables, constraints and binaries of ``model``; ``stats`` fill the rest."""
+    variables = list(model.component_data_objects(pyo.Var, descend_into=True))
+    constraints = sum(1 for _ in model.component_data_objects(pyo.Constraint, active=True, descend_into=True))
+    binaries = sum(1 for v in variables if v.is_binary())
+    return ModelSize(variables=len(variables), constraints=constraints, binaries=binaries, **stats)
 
 
 def follow_successors(succ: Mapping[int, int], source: int, sink: int) -> list[int]:
@@ -60,82 +211,143 @@ def follow_successors(succ: Mapping[int, int], source: int, sink: int) -> list[i
 
 
 def objective_tolerance(value: float) -> float:
-    """Tolerance for comparing a solver's objective with the evaluator's."""
-    return 1e-5 * max(1.0, abs(value))
+    """Slack for comparing a model's objective with the evaluator's (:data:`MODEL_OBJECTIVE_RTOL`)."""
+    return MODEL_OBJECTIVE_RTOL * max(1.0, abs(value))
 
 
 def solve_built(
     data: ProblemData,
     built: BuiltModel,
-    options: Any,
+    params: MilpParams,
     *,
+    time_limit: float | None = None,
     initial_solution: Solution | None = None,
+    warm_start: str = "none",
     build_time: float = 0.0,
 ) -> Result:
-    """Solve a built model, re-check its incumbent with the evaluator, return a Result."""
-    from rccvrptw.milp.solver import run_model
+    """Solve a built model, re-check its incumbent with the evaluator, return a Result.
 
-    start_values = None
-    if initial_solution is not None:
-        ev0 = evaluate(data, initial_solution)
-        if ev0.feasible:
-            start_values = built.start(initial_solution)
-        else:
-            log.warning("initial solution is infeasible and is not used as a MIP start: %s", "; ".join(ev0.reasons))
+    Parameters
+    ----------
+    data
+        The instance the model was built from.
+    built
+        The model.
+    params
+        Solver, gap, threads, log and solver options.
+    time_limit
+        Seconds for the solver (``None``: no limit).
+    initial_solution
+        A plan handed to the solver as a MIP start (ignored, with a warning, when infeasible).
+        A feasible start is never lost: when the solver stops without an incumbent, the start
+        is returned.
+    warm_start
+        Where ``initial_solution`` came from, for the report.
+    build_time
+        Seconds spent building ``built``, counted in ``runtime_s``.
+    """
+    start, start_objective = _usable_start(data, initial_solution)
+    start_values = built.start(start) if start is not None else None
     t0 = time.perf_counter()
-    raw = run_model(built.model, options, start_values)
-    runtime = time.perf_counter() - t0 + build_time
-    extra: dict[str, Any] = dict(built.info or {})
-    extra["build_time_s"] = build_time
-    extra["solver_message"] = raw.message
-    if raw.start_accepted is not None:
-        extra["start_accepted"] = raw.start_accepted
-    common = dict(data=data, method="milp", formulation=built.name, solver=options.solver, extra=extra)
-    if not raw.has_solution:
-        status = raw.status if raw.status in ("infeasible", "no_solution", "error") else "no_solution"
-        msg = {
-            "infeasible": "the solver proved that no plan meets every window and capacity",
-            "no_solution": "stopped without finding a feasible plan"
-            + (f" (time limit {options.time_limit:g} s)" if options.time_limit else ""),
-            "error": f"solver error: {raw.message}",
-        }[status]
-        return Result(status=status, bound=raw.bound, runtime_s=runtime, message=msg, **common)  # type: ignore[arg-type]
-    solution = built.routes()
-    ev = evaluate(data, solution)
-    milp_obj = raw.objective if raw.objective is not None else ev.total_latency
+    raw = run_model(built.model, params, time_limit, start_values or None)
+    solve_time = time.perf_counter() - t0
+    info = MilpInfo(
+        formulation=built.name,
+        solver=params.solver,
+        build_time_s=build_time,
+        solve_time_s=solve_time,
+        solver_message=raw.message,
+        warm_start=warm_start,
+        warm_start_objective=start_objective,
+        start_accepted=raw.start_accepted,
+        size=built.size,
+    )
+    common: dict[str, Any] = dict(
+        data=data,
+        method="milp",
+        formulation=built.name,
+        solver=params.solver,
+        runtime_s=solve_time + build_time,
+        info=info,
+    )
+    if raw.has_solution:
+        return _incumbent_result(data, built, raw, common)
+    if start is not None and raw.status != "error":
+        return _start_result(data, built, raw, start, common)
+    status: Status = raw.status if raw.status in ("infeasible", "no_solution", "error") else "no_solution"
+    msg = {
+        "infeasible": "the solver proved that no plan meets every window and capacity",
+        "no_solution": "stopped without finding a feasible plan"
+        + (f" (time limit {time_limit:g} s)" if time_limit is not None else ""),
+        "error": f"solver error: {raw.message}",
+    }[status]
+    return Result(status=status, bound=raw.bound, message=msg, **common)
+
+
+def _usable_start(data: ProblemData, initial_solution: Solution | None) -> tuple[Solution | None, float | None]:
+    """The initial plan and its objective when it is feasible, else ``(None, None)``."""
+    if initial_solution is None:
+        return None, None
+    ev = evaluate(data, initial_solution)
     if not ev.feasible:
+        log.warning("initial solution is infeasible and is not used as a MIP start: %s", "; ".join(ev.reasons))
+        return None, None
+    return initial_solution, ev.total_latency
+
+
+def _checked_bound(bound: float | None, objective: float, source: str) -> float | None:
+    """The solver's bound, which may not exceed the evaluated objective (beyond the model's slack)."""
+    if bound is None:
+        return None
+    if bound > objective + objective_tolerance(objective):
+        raise EvaluationMismatchError(f"{source}: solver bound {bound} exceeds the evaluated objective {objective}")
+    return min(bound, objective)
+
+
+def _incumbent_result(data: ProblemData, built: BuiltModel, raw: RawSolve, common: dict[str, Any]) -> Result:
+    """The solver's incumbent, verified: feasible for the evaluator and not cheaper than its routes."""
+    source = f"{built.name} MILP"
+    solution = built.routes()
+    ev = verified(data, solution, None, source)
+    objective = ev.total_latency
+    model_objective = raw.objective if raw.objective is not None else objective
+    # The model's latencies bound the schedule from below and are tight only at an optimum of
+    # the latency variables, so the one-sided check: the model may never be cheaper.
+    if objective > model_objective + objective_tolerance(model_objective):
         raise EvaluationMismatchError(
-            f"{built.name} MILP returned a plan the evaluator rejects: {'; '.join(ev.reasons)}"
-        )
-    if ev.total_latency > milp_obj + objective_tolerance(milp_obj):
-        raise EvaluationMismatchError(
-            f"{built.name} MILP objective {milp_obj:.6f} is below the evaluator's {ev.total_latency:.6f} "
+            f"{source} objective {model_objective:.6f} is below the evaluator's {objective:.6f} "
             "for the same routes (a formulation bug)"
         )
-    objective = ev.total_latency
-    bound = raw.bound
-    if bound is not None and bound > objective + objective_tolerance(objective):
-        raise EvaluationMismatchError(f"solver bound {bound} exceeds the evaluated objective {objective}")
-    if bound is not None:
-        bound = min(bound, objective)
+    bound = _checked_bound(raw.bound, objective, source)
     status = raw.status
     if status == "optimal" and bound is None:
         bound = objective
-    if status == "optimal" and abs(objective - milp_obj) > objective_tolerance(milp_obj):
-        log.info("optimal MILP objective %s differs from evaluation %s", milp_obj, objective)
     return Result(
-        status=status,  # type: ignore[arg-type]
+        status=status,
         objective=objective,
         bound=bound,
-        runtime_s=runtime,
         solution=solution,
         evaluation=ev,
         message="" if status == "optimal" else raw.message,
-        **common,  # type: ignore[arg-type]
+        **common,
     )
 
 
-def check_formulation(name: str, known: Mapping[str, object]) -> None:
-    """Raise a clear error for an unknown formulation name."""
-    if name not in known:
-        raise InputError(f"formulation {name!r}: unknown; choose one of {', '.join(sorted(known))}")
+def _start_result(
+    data: ProblemData, built: BuiltModel, raw: RawSolve, start: Solution, common: dict[str, Any]
+) -> Result:
+    """The MIP start, when the solver stopped without an incumbent of its own."""
+    source = f"{built.name} MILP"
+    if raw.status == "infeasible":
+        raise EvaluationMismatchError(f"{source}: the solver claims infeasibility but the MIP start is feasible")
+    ev = verified(data, start, None, f"{source} (MIP start)")
+    bound = _checked_bound(raw.bound, ev.total_latency, source)
+    return Result(
+        status="feasible",
+        objective=ev.total_latency,
+        bound=bound,
+        solution=start,
+        evaluation=ev,
+        message=f"{raw.message}: the solver stopped without a plan better than the MIP start",
+        **common,
+    )

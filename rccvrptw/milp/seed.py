@@ -17,6 +17,10 @@ worst case)::
 
 With ``return_to_depot`` also ``l_i + s_i + d_i0 ≤ u_0 + M (1 − x[k,i,n+1])``. The LP bound
 of this model collapses to the window lower bounds; it is here for reproduction.
+
+The constants ``d``, ``s_i + d_ij`` and ``M`` are read from the worst view of the schedule
+algebra (:func:`rccvrptw.schedule.tables`), where a box is one layer on ``d̄ + ε``; a MIP
+start's latencies are the algebra's schedule of each route (:func:`rccvrptw.schedule.schedule_route`).
 """
 
 from __future__ import annotations
@@ -25,37 +29,60 @@ import itertools
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
 import pyomo.environ as pyo
 from pyomo.common.collections import ComponentMap
 
 from rccvrptw.errors import InputError
-from rccvrptw.evaluate import Solution, assign_vehicles, evaluate
-from rccvrptw.milp.base import BuiltModel, follow_successors
+from rccvrptw.evaluate import Solution, assign_vehicles
+from rccvrptw.milp.base import BuiltModel, follow_successors, model_size
 from rccvrptw.problem import ProblemData
+from rccvrptw.schedule import schedule_route, tables
+from rccvrptw.uncertainty import Budget
 
-__all__ = ["build_seed_model"]
+__all__ = ["build_seed_model", "seed_supports"]
+
+
+def seed_supports(data: ProblemData) -> str | None:
+    """Why the seed model cannot represent ``data`` (``None``: it can).
+
+    The model is kept as published: one latency per customer on ``d̄ + ε``, so a budget Γ
+    (which needs one latency per number of deviations used) is out of its reach.
+    """
+    if isinstance(data.uncertainty, Budget) and not data.is_nominal:
+        return (
+            f"formulation 'seed' supports box uncertainty only, not {data.uncertainty.describe()}; "
+            "use formulation='strong' (the default) for a budget Γ"
+        )
+    return None
 
 
 def build_seed_model(data: ProblemData) -> BuiltModel:
-    """Build the seed paper's MILP for ``data`` (box uncertainty or nominal only)."""
-    if data.budget is not None and data.budget > 0 and np.any(data.epsilon):
-        raise InputError(
-            "formulation 'seed' supports box uncertainty only (budget=None); use formulation='strong' for a budget Γ"
-        )
+    """Build the seed paper's MILP for ``data`` (box uncertainty or nominal only).
+
+    Raises
+    ------
+    InputError
+        For a budget uncertainty set (see :func:`seed_supports`).
+    """
+    reason = seed_supports(data)
+    if reason is not None:
+        raise InputError(reason)
+    # The worst view of a box (or nominal data) is one layer: travel times d̄ + ε on every arc.
+    tab = tables(data, "worst")
+    assert tab.layers == 0, "the seed model has one latency layer"
     n = data.num_customers
     cust = list(range(1, n + 1))
     term = n + 1
     vehicles = list(range(data.num_vehicles))
-    d = data.worst_travel_time
-    s = data.service_time
-    q = data.demand
-    big_m = float(data.due.max() + np.max(s[:, None] + d))
+    d = tab.base
+    s = tab.service
+    q = tab.demand
+    big_m = float(tab.due.max() + (s[:, None] + d).max())
 
     m = pyo.ConcreteModel(name=f"seed[{data.name}]")
     arcs = [(i, j) for i in [0, *cust] for j in [*cust, term] if i != j]
     m.x = pyo.Var(vehicles, arcs, domain=pyo.Binary)
-    m.l = pyo.Var(cust, bounds=lambda _m, i: (float(data.ready[i]), float(data.due[i])))
+    m.l = pyo.Var(cust, bounds=lambda _m, i: (float(tab.ready[i]), float(tab.due[i])))
     m.obj = pyo.Objective(expr=sum(m.l[i] for i in cust), sense=pyo.minimize)
 
     into: dict[int, list[tuple[int, int]]] = {j: [] for j in [*cust, term]}
@@ -83,11 +110,11 @@ def build_seed_model(data: ProblemData) -> BuiltModel:
         return m.l[j] >= m.l[i] + float(s[i] + d[i, j]) - big_m * (1 - m.x[k, i, j])
 
     m.mtz = pyo.Constraint([(k, i, j) for k in vehicles for (i, j) in arcs if j != term], rule=mtz)
-    if data.return_to_depot:
+    if tab.return_to_depot:
         m.back = pyo.Constraint(
             vehicles,
             cust,
-            rule=lambda _m, k, i: m.l[i] + float(s[i] + d[i, 0]) <= float(data.due[0]) + big_m * (1 - m.x[k, i, term]),
+            rule=lambda _m, k, i: m.l[i] + float(s[i] + d[i, 0]) <= tab.horizon + big_m * (1 - m.x[k, i, term]),
         )
 
     def routes() -> Solution:
@@ -98,22 +125,22 @@ def build_seed_model(data: ProblemData) -> BuiltModel:
         return Solution(result)
 
     def start(solution: Solution) -> Mapping[Any, float]:
-        ev = evaluate(data, solution)
         values: Any = ComponentMap((m.x[k, a], 0.0) for k in vehicles for a in arcs)
-        veh = assign_vehicles(data, [r.load for r in ev.routes])
+        routes_ = [list(r) for r in solution.routes if len(r)]
+        veh = assign_vehicles(data, [float(sum(q[c] for c in r)) for r in routes_])
         used = set()
-        for route, k in zip(ev.routes, veh):
+        for route, k in zip(routes_, veh):
             if k < 0:
-                continue
+                return {}
             used.add(k)
-            path = [0, *route.customers, term]
-            for i, j in itertools.pairwise(path):
+            for i, j in itertools.pairwise([0, *route, term]):
                 values[m.x[k, i, j]] = 1.0
-            for c, t in zip(route.customers, route.service_start):
+            for c, t in zip(route, schedule_route(tab, route).start[:, tab.top]):
                 values[m.l[c]] = float(t)
         for k in vehicles:
             if k not in used:
                 values[m.x[k, 0, term]] = 1.0
         return values
 
-    return BuiltModel(model=m, routes=routes, start=start, name="seed")
+    size = model_size(m, vehicle_types=None, latency_layers=1)
+    return BuiltModel(model=m, routes=routes, start=start, name="seed", size=size)

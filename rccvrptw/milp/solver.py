@@ -12,16 +12,23 @@ import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pyomo.environ as pyo
 
 from rccvrptw.errors import InputError
 from rccvrptw.highs import match_highs_threads
+from rccvrptw.result import Status
 
-__all__ = ["MilpOptions", "RawSolve", "run_model"]
+if TYPE_CHECKING:
+    from rccvrptw.milp.base import MilpParams
+
+__all__ = ["RawSolve", "run_model"]
 
 log = logging.getLogger(__name__)
+
+#: HiGHS's absolute MIP gap: small enough that the relative ``gap`` decides (objectives are ≥ 0).
+_HIGHS_ABS_GAP = 1e-9
 
 # Option names of common solvers for time limit, relative gap and threads.
 _LEGACY_OPTIONS: dict[str, tuple[str, str, str | None]] = {
@@ -39,49 +46,10 @@ _LEGACY_OPTIONS: dict[str, tuple[str, str, str | None]] = {
 
 
 @dataclass(frozen=True)
-class MilpOptions:
-    """Options of a MILP solve.
-
-    Parameters
-    ----------
-    solver
-        Pyomo solver name; ``"highs"`` (default) uses highspy.
-    time_limit
-        Seconds (``None`` = no limit).
-    gap
-        Relative optimality gap; the default 1e-6 is tighter than HiGHS's own so that
-        ``optimal`` means optimal.
-    threads
-        Solver threads (``None`` = the solver's default).
-    log
-        Stream the solver's log to the console.
-    solver_options
-        Extra solver-specific options, passed through unchanged.
-    """
-
-    solver: str = "highs"
-    time_limit: float | None = None
-    gap: float = 1e-6
-    threads: int | None = None
-    log: bool = False
-    solver_options: Mapping[str, Any] | None = None
-
-    def __post_init__(self) -> None:
-        if self.time_limit is not None and not (self.time_limit > 0 and math.isfinite(self.time_limit)):
-            raise InputError(f"time_limit: must be a positive number of seconds, got {self.time_limit!r}")
-        if not (0 <= self.gap < 1):
-            raise InputError(f"gap: relative gap must be in [0, 1), got {self.gap!r}")
-        if self.threads is not None and (isinstance(self.threads, bool) or self.threads < 1):
-            raise InputError(f"threads: must be a positive integer, got {self.threads!r}")
-        if not self.solver or not isinstance(self.solver, str):
-            raise InputError(f"solver: expected a Pyomo solver name, got {self.solver!r}")
-
-
-@dataclass(frozen=True)
 class RawSolve:
     """What the solver said; values are loaded into the model when ``has_solution``."""
 
-    status: str
+    status: Status
     objective: float | None
     bound: float | None
     runtime_s: float
@@ -92,7 +60,8 @@ class RawSolve:
 
 def run_model(
     model: pyo.ConcreteModel,
-    options: MilpOptions,
+    options: MilpParams,
+    time_limit: float | None = None,
     start: Mapping[Any, float] | None = None,
 ) -> RawSolve:
     """Solve ``model`` (minimisation) and load the incumbent into its variables.
@@ -102,17 +71,21 @@ def run_model(
     model
         A Pyomo model with one active objective.
     options
-        Solver, limits and log.
+        Solver, gap, threads, log and solver options.
+    time_limit
+        Seconds for the solver (``None``: no limit).
     start
         Optional MIP start: a mapping from Pyomo variables to values. Variables not in the
         mapping are left for the solver to complete.
     """
     if options.solver.lower() == "highs":
-        return _run_highs(model, options, start)
-    return _run_legacy(model, options, start)
+        return _run_highs(model, options, time_limit, start)
+    return _run_legacy(model, options, time_limit, start)
 
 
-def _run_highs(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[Any, float] | None) -> RawSolve:
+def _run_highs(
+    model: pyo.ConcreteModel, options: MilpParams, time_limit: float | None, start: Mapping[Any, float] | None
+) -> RawSolve:
     from pyomo.contrib.solver.common.factory import SolverFactory as ContribFactory
     from pyomo.contrib.solver.common.results import SolutionStatus, TerminationCondition
 
@@ -124,16 +97,16 @@ def _run_highs(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[An
         "load_solutions": False,
         "raise_exception_on_nonoptimal_result": False,
         "rel_gap": options.gap,
-        "abs_gap": 1e-9,
+        "abs_gap": _HIGHS_ABS_GAP,
     }
-    if options.time_limit is not None:
-        config["time_limit"] = float(options.time_limit)
+    if time_limit is not None:
+        config["time_limit"] = float(time_limit)
     if options.threads is not None:
         config["threads"] = int(options.threads)
-    extra = dict(options.solver_options or {})
+    passthrough = dict(options.solver_options or {})
     if not options.log:
-        extra.setdefault("output_flag", False)
-    config["solver_options"] = extra
+        passthrough.setdefault("output_flag", False)
+    config["solver_options"] = passthrough
     match_highs_threads(options.threads)
     t0 = time.perf_counter()
     accepted: bool | None = None
@@ -150,6 +123,7 @@ def _run_highs(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[An
     obj = results.incumbent_objective if has_solution else None
     bound = results.objective_bound
     bound = None if bound is None or not math.isfinite(bound) else float(bound)
+    status: Status
     if tc == TerminationCondition.convergenceCriteriaSatisfied and has_solution:
         status = "optimal"
     elif tc in (TerminationCondition.provenInfeasible, TerminationCondition.infeasibleOrUnbounded):
@@ -200,7 +174,9 @@ def _set_highs_start(solver: Any, start: Mapping[Any, float]) -> bool:
     return ok
 
 
-def _run_legacy(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[Any, float] | None) -> RawSolve:
+def _run_legacy(
+    model: pyo.ConcreteModel, options: MilpParams, time_limit: float | None, start: Mapping[Any, float] | None
+) -> RawSolve:
     from pyomo.opt import SolverStatus, TerminationCondition
 
     name = options.solver
@@ -212,8 +188,8 @@ def _run_legacy(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[A
         raise InputError(f"solver {name!r}: not installed or not found by Pyomo; the default 'highs' always works")
     tl, gp, th = _LEGACY_OPTIONS.get(name, ("time_limit", "mip_rel_gap", "threads"))
     opts: dict[str, Any] = {gp: options.gap}
-    if options.time_limit is not None:
-        opts[tl] = options.time_limit
+    if time_limit is not None:
+        opts[tl] = time_limit
     if options.threads is not None and th is not None:
         opts[th] = options.threads
     opts.update(options.solver_options or {})
@@ -241,6 +217,7 @@ def _run_legacy(model: pyo.ConcreteModel, options: MilpOptions, start: Mapping[A
         bound: float | None = lb if math.isfinite(lb) else None
     except (TypeError, ValueError, AttributeError):
         bound = None
+    status: Status
     if tc == TerminationCondition.optimal and has_solution:
         status = "optimal"
         bound = obj if bound is None else bound

@@ -15,9 +15,18 @@ Compared with the seed's three-index model (one copy of every arc per vehicle, o
   x_ij``), a big-M-free copy of the schedule that stays tight on fractional ``x``;
 * **window tightening** of ready times through predecessors and **arc elimination**
   (``r_i + srv_i + d_ij > u_j``, ``q_i + q_j > c_t``);
-* **budget uncertainty** by layered latencies ``l[j,γ]``, ``γ = 0..Γ`` (DESIGN §1): the
-  MILP version of the evaluator's recursion ``a(k,γ) = max(r, a(k−1,γ)+srv+d̄,
-  a(k−1,γ−1)+srv+d̄+ε̂)``; the box is one layer on ``d̄ + ε``.
+* **budget uncertainty** by layered latencies ``l[j,γ]``, ``γ = 0..G``: the MILP form of the
+  schedule algebra's recursion (``docs/architecture.md``, :mod:`rccvrptw.schedule`)
+  ``l(j,γ) ≥ l(i,γ) + srv_i + base_ij`` and ``l(j,γ) ≥ l(i,γ−1) + srv_i + deviated_ij``; a box
+  is one layer on ``d̄ + ε``.
+
+Every constant (travel times per layer, ``srv + d`` terms, big-M values, the number of layers
+``G``, the return horizon) is read from the worst view of the algebra,
+:func:`rccvrptw.schedule.tables` with ``view="worst"``: nominal and box data have ``G = 0``
+(on ``d̄``, resp. ``d̄ + ε``), a budget has ``G = min(Γ, n + 1)`` with layer 0 nominal (one
+layer more than the customers need when the return is free; it repeats the one below).
+A MIP start's latencies are the algebra's schedule of each route
+(:func:`rccvrptw.schedule.schedule_route`, one column per layer).
 
 Nodes are the depot ``0`` and the customers; a route ends with an arc ``(i, 0)`` whose
 travel time plays no role unless ``return_to_depot`` is set.
@@ -35,13 +44,20 @@ import numpy as np
 import pyomo.environ as pyo
 from pyomo.common.collections import ComponentMap
 
-from rccvrptw.arcs import ArcSet, eliminate_arcs
+from rccvrptw.arcs import eliminate_arcs
 from rccvrptw.errors import EvaluationMismatchError
-from rccvrptw.evaluate import Solution, assign_vehicles, evaluate
-from rccvrptw.milp.base import BuiltModel
+from rccvrptw.evaluate import Solution, assign_vehicles
+from rccvrptw.milp.base import BuiltModel, model_size
 from rccvrptw.problem import ProblemData
+from rccvrptw.schedule import Tables, schedule_route, tables, within
 
-__all__ = ["StrongOptions", "build_strong_model", "layered_service_starts"]
+__all__ = [
+    "StrongOptions",
+    "build_strong_bigm_model",
+    "build_strong_model",
+    "build_strong_plain_model",
+    "build_strong_position_model",
+]
 
 log = logging.getLogger(__name__)
 
@@ -74,33 +90,11 @@ class StrongOptions:
     positions: bool = False
 
 
-def layered_service_starts(data: ProblemData, route: tuple[int, ...] | list[int], layers: int) -> np.ndarray:
-    """Worst service start of each stop with ``γ = 0..layers`` deviations used, shape ``(m, layers+1)``.
-
-    For the box (``budget=None``) there is a single layer on ``d̄ + ε``. The last column is
-    what the evaluator reports as the worst-case service start.
-    """
-    d = data.travel_time if data.budget is not None else data.worst_travel_time
-    eps = data.epsilon
-    out = np.empty((len(route), layers + 1))
-    leave = np.full(layers + 1, float(data.service_time[0]))
-    prev = 0
-    for k, v in enumerate(route):
-        arr = leave + d[prev, v]
-        if layers:
-            arr[1:] = np.maximum(arr[1:], leave[:-1] + d[prev, v] + eps[prev, v])
-        st = np.maximum(arr, data.ready[v])
-        out[k] = st
-        leave = st + data.service_time[v]
-        prev = v
-    return out
-
-
 def _max_customers(demands: list[float], capacity: float) -> int:
     """Most customers a vehicle of ``capacity`` can carry (smallest demands first)."""
     total, count = 0.0, 0
     for x in sorted(demands):
-        if total + x > capacity + 1e-9:
+        if not within(total + x, capacity):
             break
         total += x
         count += 1
@@ -113,7 +107,8 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
     Parameters
     ----------
     data
-        The instance; ``epsilon`` with ``budget=None`` is the box, ``budget=Γ`` the budget set.
+        The instance; its uncertainty set decides the latency layers (through the schedule
+        algebra's worst view).
     options
         Which levers to switch on (default: all that pay off on the benchmarks).
 
@@ -130,23 +125,21 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
     for the cumulative capacitated vehicle routing problem (CCVRP flow bounds).
     """
     opts = options or StrongOptions()
+    tab = tables(data, "worst")
     n = data.num_customers
     cust = list(range(1, n + 1))
-    layers = _layer_count(data)
-    top = layers
+    layers = tab.layers
+    top = tab.top
     gam = list(range(layers + 1))
-    box = data.budget is None
-    d = np.asarray(data.worst_travel_time if box else data.travel_time)
-    eps = np.asarray(data.epsilon)
-    s = np.asarray(data.service_time)
-    q = np.asarray(data.demand)
-    due = np.asarray(data.due)
+    # Layer γ keeps an arc at ``base`` or, from layer γ − 1, takes ``deviated`` (equal for nominal
+    # and box data, which have one layer); the worst view never has an absorbing top layer.
+    base, dev = tab.base, tab.deviated
+    s, q, due = tab.service, tab.demand, tab.due
     arcset = eliminate_arcs(data, tighten=opts.tighten)
     ready = np.asarray(arcset.ready)
 
-    caps_all = [float(c) for c in data.capacity]
-    types = sorted(set(caps_all), reverse=True)
-    count = {t: caps_all.count(c) for t, c in enumerate(types)}
+    types = [c for c, _ in data.vehicle_types]
+    count = {t: k for t, (_, k) in enumerate(data.vehicle_types)}
     tids = list(range(len(types)))
     dem = [float(x) for x in q[1:]]
     nmax = {t: max(1, _max_customers(dem, types[t])) for t in tids}
@@ -154,7 +147,7 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
 
     def type_ok(t: int, i: int, j: int) -> bool:
         load = (q[i] if i else 0.0) + (q[j] if j else 0.0)
-        return load <= types[t] + 1e-9
+        return within(load, types[t])
 
     xarcs = [(t, i, j) for t in tids for (i, j) in arcset.arcs if type_ok(t, i, j)]
     xset = set(xarcs)
@@ -225,120 +218,66 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
     # Equal demands: the count flow is the load, and ``gup`` (per type) is the capacity.
 
     # Latency propagation with per-arc big-M, one copy per deviation layer.
-    def big_m(i: int, j: int, extra: float) -> float:
-        hi = float(due[i]) if i else 0.0
-        start = hi + float(s[i]) + float(d[i, j]) + extra
-        return max(0.0, start - float(ready[j]))
+    def big_m(i: int, j: int, travel: np.ndarray) -> float:
+        return max(0.0, float(due[i] + s[i] + travel[i, j]) - float(ready[j]))
 
     def prop(_m: Any, i: int, j: int, g: int) -> Any:
         x = arc_x(i, j)
-        base = float(s[i] + d[i, j])
         if i == 0:
-            lead = float(s[0] + d[0, j] + (eps[0, j] if g > 0 else 0.0))
-            if lead <= ready[j] + 1e-12:
+            # Leaving the depot at srv_0; every layer above 0 may deviate on this first arc.
+            lead = float(s[0] + (dev if g > 0 else base)[0, j])
+            if lead <= ready[j]:
                 return pyo.Constraint.Skip
             return m.l[j, g] >= lead * x
-        bm = big_m(i, j, 0.0)
+        bm = big_m(i, j, base)
         if bm <= 0.0:
             return pyo.Constraint.Skip
-        return m.l[j, g] >= m.l[i, g] + base - bm * (1 - x)
+        return m.l[j, g] >= m.l[i, g] + float(s[i] + base[i, j]) - bm * (1 - x)
 
     m.prop = pyo.Constraint(carcs, gam, rule=prop)
     if layers:
 
-        def dev(_m: Any, i: int, j: int, g: int) -> Any:
+        def deviate(_m: Any, i: int, j: int, g: int) -> Any:
             if i == 0:
                 return pyo.Constraint.Skip
-            x = arc_x(i, j)
-            extra = float(eps[i, j])
-            bm = big_m(i, j, extra)
+            bm = big_m(i, j, dev)
             if bm <= 0.0:
                 return pyo.Constraint.Skip
-            return m.l[j, g] >= m.l[i, g - 1] + float(s[i] + d[i, j]) + extra - bm * (1 - x)
+            return m.l[j, g] >= m.l[i, g - 1] + float(s[i] + dev[i, j]) - bm * (1 - arc_x(i, j))
 
-        m.dev = pyo.Constraint(carcs, gam[1:], rule=dev)
+        m.dev = pyo.Constraint(carcs, gam[1:], rule=deviate)
         m.mono = pyo.Constraint(cust, gam[1:], rule=lambda _m, j, g: m.l[j, g] >= m.l[j, g - 1])
 
     if opts.time_flow:
-        # y[i,j] = l[i,top] · x_ij: a big-M-free copy of the propagation on the top layer.
-        def ybounds(_m: Any, i: int, j: int) -> tuple[float, float]:
-            return (0.0, float(due[i]))
+        _add_time_flow(m, tab, arcs, into, out_of, arc_x, ready)
 
-        yarcs = [(i, j) for (i, j) in arcs if i != 0]
-        m.y = pyo.Var(yarcs, bounds=ybounds)
-        m.ylo = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] >= float(ready[i]) * arc_x(i, j))
-
-        def latest_leave(i: int, j: int) -> float:
-            # Using i → j, service at i must start early enough to reach j (or the depot) in time.
-            if j == 0:
-                if not data.return_to_depot:
-                    return float(due[i])
-                return min(float(due[i]), float(data.due[0] - s[i] - d[i, 0]))
-            return min(float(due[i]), float(due[j] - s[i] - d[i, j]))
-
-        m.yup = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] <= latest_leave(i, j) * arc_x(i, j))
-        m.yout = pyo.Constraint(cust, rule=lambda _m, i: sum(m.y[a] for a in out_of[i]) == m.l[i, top])
-        extra_top = (lambda i, j: float(eps[i, j])) if layers else (lambda i, j: 0.0)
-        # Without layers this is exact; with layers it uses the top layer's own predecessor,
-        # a relaxation of the deviation rule that stays valid because l[·,top] >= l[·,top-1].
-        m.yin = pyo.Constraint(
-            cust,
-            rule=lambda _m, j: (
-                m.l[j, top]
-                >= sum(m.y[i, j] + float(s[i] + d[i, j]) * arc_x(i, j) for (i, _) in into[j] if i != 0)
-                + sum(float(s[0] + d[0, j] + extra_top(0, j)) * arc_x(0, j) for (i, _) in into[j] if i == 0)
-            ),
-        )
-
-    if data.return_to_depot:
-        horizon = float(data.due[0])
+    if tab.return_to_depot:
+        horizon = tab.horizon
 
         def back(_m: Any, i: int, g: int) -> Any:
             if (i, 0) not in by_arc:
                 return pyo.Constraint.Skip
-            x = arc_x(i, 0)
-            bm = max(0.0, float(due[i] + s[i] + d[i, 0]) - horizon)
-            return m.l[i, g] + float(s[i] + d[i, 0]) <= horizon + bm * (1 - x)
+            bm = max(0.0, float(due[i] + s[i] + base[i, 0]) - horizon)
+            return m.l[i, g] + float(s[i] + base[i, 0]) <= horizon + bm * (1 - arc_x(i, 0))
 
         m.back = pyo.Constraint(cust, gam, rule=back)
         if layers:
-            m.back_dev = pyo.Constraint(
-                cust,
-                gam[:-1],
-                rule=lambda _m, i, g: (
-                    m.l[i, g] + float(s[i] + d[i, 0] + eps[i, 0])
-                    <= horizon + max(0.0, float(due[i] + s[i] + d[i, 0] + eps[i, 0]) - horizon) * (1 - arc_x(i, 0))
-                ),
-            )
+
+            def back_deviating(_m: Any, i: int, g: int) -> Any:
+                if (i, 0) not in by_arc:
+                    return pyo.Constraint.Skip
+                bm = max(0.0, float(due[i] + s[i] + dev[i, 0]) - horizon)
+                return m.l[i, g] + float(s[i] + dev[i, 0]) <= horizon + bm * (1 - arc_x(i, 0))
+
+            m.back_dev = pyo.Constraint(cust, gam[:-1], rule=back_deviating)
 
     if opts.positions:
-        levels = list(range(1, gmax + 1))
-        zidx = [(i, j, k) for (i, j) in carcs for k in levels if k <= gmax - (1 if i else 0)]
-        zset = set(zidx)
-        m.z = pyo.Var(zidx, bounds=(0, 1))
-        m.zx = pyo.Constraint(
-            carcs, rule=lambda _m, i, j: sum(m.z[i, j, k] for k in levels if (i, j, k) in zset) == arc_x(i, j)
-        )
-        m.zg = pyo.Constraint(
-            carcs, rule=lambda _m, i, j: sum(k * m.z[i, j, k] for k in levels if (i, j, k) in zset) == m.g[i, j]
-        )
-
-        def zflow(_m: Any, h: int, k: int) -> Any:
-            ins = [m.z[i, h, k] for (i, _) in into[h] if i != h and (i, h, k) in zset]
-            if k == 1:
-                outs: list[Any] = [arc_x(h, 0)] if (h, 0) in by_arc else []
-            else:
-                outs = [m.z[h, j, k - 1] for (_, j) in out_of[h] if j != 0 and (h, j, k - 1) in zset]
-            if not ins and not outs:
-                return pyo.Constraint.Skip
-            return sum(ins) == sum(outs)
-
-        m.zflow = pyo.Constraint(cust, levels, rule=zflow)
+        _add_positions(m, carcs, into, out_of, by_arc, arc_x, gmax)
 
     if opts.latency_flow:
-        # Σ l ≥ Σ (srv_i + d̄_ij) g_ij on the nominal layer (every layer is above it).
+        # Σ l ≥ Σ (srv_i + d̄_ij) g_ij on layer 0 (every layer is above it).
         m.latency_bound = pyo.Constraint(
-            expr=sum(m.l[j, 0] for j in cust) >= sum(float(s[i] + d[i, j]) * m.g[i, j] for (i, j) in carcs)
+            expr=sum(m.l[j, 0] for j in cust) >= sum(float(s[i] + base[i, j]) * m.g[i, j] for (i, j) in carcs)
         )
 
     def routes() -> Solution:
@@ -367,8 +306,6 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
         return Solution(result)
 
     def start(solution: Solution) -> Mapping[Any, float]:
-        ev = evaluate(data, solution)
-        veh = assign_vehicles(data, [r.load for r in ev.routes])
         # Pyomo variables are not hashable: key the start by component identity.
         values: Any = ComponentMap()
         for xa in xarcs:
@@ -381,19 +318,18 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
             for key in m.z:
                 values[m.z[key]] = 0.0
         if opts.time_flow:
-            for a in arcs:
-                if a[0] != 0:
-                    values[m.y[a]] = 0.0
-        for sched, k in zip(ev.routes, veh):
-            route = list(sched.customers)
+            for key in m.y:
+                values[m.y[key]] = 0.0
+        plan = [list(r) for r in solution.routes if len(r)]
+        vehicles = assign_vehicles(data, [float(sum(q[c] for c in r)) for r in plan])
+        for route, k in zip(plan, vehicles):
+            if k < 0:
+                return {}
             t = types.index(float(data.capacity[k]))
-            path = [0, *route, 0]
-            starts = layered_service_starts(data, route, layers)
-            if not np.allclose(starts[:, -1], sched.service_start, atol=1e-6):
-                raise EvaluationMismatchError("strong model: layered schedule disagrees with the evaluator")
+            times = schedule_route(tab, route).start  # one column per layer of the model
             remaining = len(route)
             load = float(sum(q[c] for c in route))
-            for pos, (i, j) in enumerate(itertools.pairwise(path)):
+            for pos, (i, j) in enumerate(itertools.pairwise([0, *route, 0])):
                 if (t, i, j) not in xset:
                     log.info("MIP start uses an eliminated arc %s -> %s; start not used", i, j)
                     return {}
@@ -407,25 +343,95 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
                     remaining -= 1
                     load -= float(q[j])
                 if opts.time_flow and i != 0:
-                    values[m.y[i, j]] = float(starts[pos - 1, top])
-            for c, row in zip(route, starts):
+                    values[m.y[i, j]] = float(times[pos - 1, top])
+            for c, row in zip(route, times):
                 for g in gam:
                     values[m.l[c, g]] = float(row[g])
         return values
 
-    info = {
-        "arcs": len(arcs),
-        "arcs_removed": arcset.removed,
-        "vehicle_types": len(types),
-        "latency_layers": layers + 1,
-        "binaries": len(xarcs),
-    }
-    return BuiltModel(model=m, routes=routes, start=start, name="strong", info=info)
+    size = model_size(
+        m, arcs=len(arcs), arcs_removed=arcset.removed, vehicle_types=len(types), latency_layers=layers + 1
+    )
+    return BuiltModel(model=m, routes=routes, start=start, name="strong", size=size)
+
+
+def _add_time_flow(
+    m: pyo.ConcreteModel,
+    tab: Tables,
+    arcs: list[tuple[int, int]],
+    into: dict[int, list[tuple[int, int]]],
+    out_of: dict[int, list[tuple[int, int]]],
+    arc_x: Any,
+    ready: np.ndarray,
+) -> None:
+    """``y[i,j] = l[i,top] · x_ij``: a big-M-free copy of the propagation on the top layer."""
+    base, dev, s, due, top = tab.base, tab.deviated, tab.service, tab.due, tab.top
+    cust = [i for i in out_of if i != 0]
+    yarcs = [(i, j) for (i, j) in arcs if i != 0]
+    m.y = pyo.Var(yarcs, bounds=lambda _m, i, j: (0.0, float(due[i])))
+    m.ylo = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] >= float(ready[i]) * arc_x(i, j))
+
+    def latest_leave(i: int, j: int) -> float:
+        # Using i → j, service at i must start early enough to reach j (or the depot) in time.
+        if j == 0:
+            if not tab.return_to_depot:
+                return float(due[i])
+            return min(float(due[i]), float(tab.horizon - s[i] - base[i, 0]))
+        return min(float(due[i]), float(due[j] - s[i] - base[i, j]))
+
+    m.yup = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] <= latest_leave(i, j) * arc_x(i, j))
+    m.yout = pyo.Constraint(cust, rule=lambda _m, i: sum(m.y[a] for a in out_of[i]) == m.l[i, top])
+    # Without layers this is exact; with layers it keeps every customer arc at ``base`` (a
+    # relaxation of the deviation rule, valid because l[·,top] >= l[·,top-1]), while the first
+    # arc may deviate on the top layer.
+    m.yin = pyo.Constraint(
+        cust,
+        rule=lambda _m, j: (
+            m.l[j, top]
+            >= sum(m.y[i, j] + float(s[i] + base[i, j]) * arc_x(i, j) for (i, _) in into[j] if i != 0)
+            + sum(float(s[0] + dev[0, j]) * arc_x(0, j) for (i, _) in into[j] if i == 0)
+        ),
+    )
+
+
+def _add_positions(
+    m: pyo.ConcreteModel,
+    carcs: list[tuple[int, int]],
+    into: dict[int, list[tuple[int, int]]],
+    out_of: dict[int, list[tuple[int, int]]],
+    by_arc: dict[tuple[int, int], list[int]],
+    arc_x: Any,
+    gmax: int,
+) -> None:
+    """Position-from-the-end flows ``z[i,j,k]`` (see :class:`StrongOptions`)."""
+    cust = [h for h in into if h != 0]
+    levels = list(range(1, gmax + 1))
+    zidx = [(i, j, k) for (i, j) in carcs for k in levels if k <= gmax - (1 if i else 0)]
+    zset = set(zidx)
+    m.z = pyo.Var(zidx, bounds=(0, 1))
+    m.zx = pyo.Constraint(
+        carcs, rule=lambda _m, i, j: sum(m.z[i, j, k] for k in levels if (i, j, k) in zset) == arc_x(i, j)
+    )
+    m.zg = pyo.Constraint(
+        carcs, rule=lambda _m, i, j: sum(k * m.z[i, j, k] for k in levels if (i, j, k) in zset) == m.g[i, j]
+    )
+
+    def zflow(_m: Any, h: int, k: int) -> Any:
+        ins = [m.z[i, h, k] for (i, _) in into[h] if i != h and (i, h, k) in zset]
+        if k == 1:
+            outs: list[Any] = [arc_x(h, 0)] if (h, 0) in by_arc else []
+        else:
+            outs = [m.z[h, j, k - 1] for (_, j) in out_of[h] if j != 0 and (h, j, k - 1) in zset]
+        if not ins and not outs:
+            return pyo.Constraint.Skip
+        return sum(ins) == sum(outs)
+
+    m.zflow = pyo.Constraint(cust, levels, rule=zflow)
 
 
 def _variant(data: ProblemData, name: str, options: StrongOptions) -> BuiltModel:
     built = build_strong_model(data, options)
-    return BuiltModel(model=built.model, routes=built.routes, start=built.start, name=name, info=built.info)
+    return BuiltModel(model=built.model, routes=built.routes, start=built.start, name=name, size=built.size)
 
 
 def build_strong_bigm_model(data: ProblemData) -> BuiltModel:

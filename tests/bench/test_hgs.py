@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rccvrptw import ProblemData, evaluate
+from rccvrptw import InputError, ProblemData, evaluate
 from rccvrptw.bench import hgs as bench
 from rccvrptw.cli import main
 
@@ -49,6 +49,30 @@ def test_summaries() -> None:
     line = bench.summarize_hgs_vs_milp(rows2).splitlines()[1].split()
     assert line[:5] == ["B", "0", "2", "1", "1"]
     assert math.isclose(float(line[6]), 0.1)
+
+
+def test_solomon_cases_reject_unknown_names() -> None:
+    """An instance that is not in the fleet table is an input error naming it."""
+    with pytest.raises(InputError, match="X999"):
+        list(bench.solomon_cases(["X999"]))
+
+
+def test_hgs_vs_milp_frame_and_optima(tmp_path) -> None:
+    """hgs_vs_milp returns one row per seed against the enumerated optimum; load_optima reads proven rows."""
+    from rccvrptw.bench.generate import generate_instance
+
+    case = generate_instance(5, 2, seed=0)
+    frame = bench.hgs_vs_milp([("A", case)], epsilons=[0.0], seeds=2, max_no_improvement=50)
+    assert list(frame.columns) == list(bench.MILP_COLUMNS) and len(frame) == 2
+    assert (frame["reference_method"] == "enumerate").all() and frame["matched"].all()
+    assert (frame["iterations"] > 0).all()
+    table = bench.hgs_vs_milp_table(frame)
+    assert table.loc[("A", 0.0), "matched"] == 2
+    csv = tmp_path / "optima.csv"
+    csv.write_text(
+        "instance,epsilon,status,objective,gap\nX,0.0,optimal,10,0\nX,0.0,feasible,9,0.5\nY,5.0,feasible,3,0.1\n"
+    )
+    assert bench.load_optima(str(csv)) == {("X", 0.0): 10.0}
 
 
 def test_bench_hgs_vs_milp_end_to_end(tmp_path, capsys) -> None:

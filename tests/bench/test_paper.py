@@ -2,15 +2,30 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from rccvrptw import InputError, evaluate, solve
 from rccvrptw.bench.generate import generate_instance, paper_capacity
-from rccvrptw.bench.paper import COLUMNS, summarize
-from rccvrptw.bench.results import read_rows
+from rccvrptw.bench.paper import (
+    COLUMNS,
+    KEY,
+    check_formulations,
+    method_of,
+    paper_cases,
+    rc2_cases,
+    run_cases,
+    speedups,
+    summarize,
+    summary_table,
+)
+from rccvrptw.bench.results import ResultsWriter, read_rows
 from rccvrptw.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def test_paper_capacity_rule() -> None:
@@ -91,3 +106,60 @@ def test_summary_counts_proved() -> None:
     ]  # fmt: skip
     text = summarize(rows)
     assert "0/1" in text and "1/1" in text and "100.0x" in text
+
+
+def test_summary_tables_are_groupby_frames() -> None:
+    """The summary is a DataFrame per group; the speed-up of seed over strong is their median ratio."""
+    rows = pd.DataFrame(
+        [
+            dict(study="A", regime="tight", formulation="seed", epsilon=0.0, vehicles=2, status="feasible",
+                 gap=0.5, runtime_s=10.0),
+            dict(study="A", regime="tight", formulation="seed", epsilon=0.0, vehicles=2, status="optimal",
+                 gap=0.0, runtime_s=4.0),
+            dict(study="A", regime="tight", formulation="strong", epsilon=0.0, vehicles=2, status="optimal",
+                 gap=0.0, runtime_s=0.1),
+        ]
+    )  # fmt: skip
+    table = summary_table(rows)
+    seed = table.loc[("A", "tight", "seed", 0.0, 2)]
+    assert (seed["proved"], seed["runs"], seed["median_s"], seed["max_s"]) == (1, 2, 7.0, 10.0)
+    ratio = speedups(rows)
+    assert ratio.to_dict("records") == [{"study": "A", "formulation": "strong", "ratio": pytest.approx(70.0)}]
+
+
+def test_formulation_labels_map_to_methods() -> None:
+    """``setpart`` (and its synonym ``bp``) is branch-and-price; other labels are MILP formulations."""
+    assert method_of("setpart") == ("bp", {})
+    assert method_of("strong") == ("milp", {"formulation": "strong"})
+    assert check_formulations(["seed", "bp", "setpart"]) == ["seed", "setpart"]
+    with pytest.raises(InputError, match="nope"):
+        check_formulations(["nope"])
+
+
+def test_run_cases_returns_a_frame_and_skips_written_rows(tmp_path: Path) -> None:
+    """run_cases: one row per case × ε × formulation, MILP and branch-and-price agree; written rows are skipped."""
+    cases = list(paper_cases(customers=5, vehicles=(2,), seeds=1, regimes=("tight",)))
+    writer = ResultsWriter(tmp_path / "p.csv", COLUMNS, KEY)
+    frame = run_cases(cases, formulations=["strong", "setpart"], epsilons=[0.0, 5.0], time_limit=20, writer=writer)
+    assert list(frame.columns) == list(COLUMNS) and len(frame) == 4
+    assert (frame["status"] == "optimal").all()
+    assert set(frame["formulation"]) == {"strong", "setpart"}
+    spread = frame.groupby("epsilon")["objective"].agg(lambda v: v.max() - v.min())
+    assert (spread < 1e-6).all()
+    again = run_cases(cases, formulations=["strong", "setpart"], epsilons=[0.0, 5.0], writer=writer)
+    assert again.empty and len(writer.rows()) == 4
+
+
+def test_old_result_csvs_resume(tmp_path: Path) -> None:
+    """A committed CSV with setpart rows still resumes: its keys are recognised as done."""
+    source = REPO / "benchmarks" / "results" / "paper_B_setpart.csv"
+    if not source.is_file():
+        pytest.skip("needs the source checkout's benchmarks/results")
+    csv = tmp_path / "old.csv"
+    shutil.copy(source, csv)
+    writer = ResultsWriter(csv, COLUMNS, KEY, resume=True)
+    done = [r for r in read_rows(csv) if writer.done(**{k: r[k] for k in KEY})]
+    assert done and len(done) == len(read_rows(source))
+    (case,) = rc2_cases(["rc_204.3"], vehicles=[6], capacity=10.0)
+    frame = run_cases([case], formulations=["bp"], epsilons=[0.0, 5.0], writer=writer)
+    assert frame.empty  # "bp" is recorded as "setpart": nothing to redo

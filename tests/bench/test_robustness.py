@@ -12,9 +12,11 @@ from rccvrptw.bench.results import ResultsWriter, read_rows
 from rccvrptw.bench.robustness import (
     COLUMNS,
     KEY,
+    PLANNERS,
     format_table,
     load_study_instance,
     plan_instance,
+    robustness_table,
     run_study,
     synthetic_instance,
 )
@@ -28,14 +30,17 @@ def test_synthetic_instances_are_reproducible() -> None:
     np.testing.assert_array_equal(a.due, b.due)
     assert a.num_customers == 7 and a.num_vehicles == 4 and np.all(a.ready <= a.due)
     assert load_study_instance("synthetic-7", vehicles=6, capacity=10).name == "synthetic-7"
+    bundled = load_study_instance("rc_207.4", vehicles=6, capacity=10)
+    assert bundled.name == "rc_207.4" and bundled.num_customers == 5
 
 
 def test_robust_plans_have_no_violation_in_their_set(rc_207_4: ProblemData) -> None:
     """Budget and box plans: 0 late visits over 10,000 samples of their own set; all rows present."""
-    rows = run_study([synthetic_instance(8), rc_207_4], [2.0, 5.0], [1, 2], samples=10_000, seed=1)
+    frame = run_study([synthetic_instance(8), rc_207_4], [2.0, 5.0], [1, 2], samples=10_000, seed=1)
+    assert list(frame.columns) == list(COLUMNS)
+    rows = frame.to_dict("records")
     assert len(rows) == 2 * 2 * 4 * 3  # instances x ε x plans (nominal, Γ=1, Γ=2, box) x sample sets
     for r in rows:
-        assert set(r) <= set(COLUMNS)
         if r["plan"] != "nominal" and r["status"] == "optimal" and r["plan"] == r["sample_set"]:
             assert r["late_visits"] == 0, r
             assert r["feasible_in_set"] is True
@@ -46,28 +51,29 @@ def test_robust_plans_have_no_violation_in_their_set(rc_207_4: ProblemData) -> N
 
 def test_nominal_plan_fails_on_the_same_box_samples() -> None:
     """synthetic-8, ε = 5: the nominal plan misses windows on the box samples where the box plan misses none."""
-    rows = run_study([synthetic_instance(8)], [5.0], [2], samples=10_000, seed=0)
-    box_rows = {r["plan"]: r for r in rows if r["sample_set"] == "box"}
+    frame = run_study([synthetic_instance(8)], [5.0], [2], samples=10_000, seed=0)
+    box_rows = {r["plan"]: r for r in frame.to_dict("records") if r["sample_set"] == "box"}
     nominal, box = box_rows["nominal"], box_rows["box"]
     assert box["status"] == "optimal" and box["late_visits"] == 0 and box["on_time_rate"] == 1.0
     assert nominal["late_visits"] > 0 and nominal["feasible_in_set"] is False
     assert nominal["objective"] < box["objective"]  # the price of robustness
     assert nominal["worst_case_in_set"] > box["worst_case_in_set"]
-    text = format_table(rows)
+    text = format_table(frame)
     assert "synthetic-8" in text and "budget-2" in text
+    table = robustness_table(frame)
+    assert list(table.index.get_level_values("plan")) == ["nominal", "budget-2", "box"]
+    assert table.loc[("synthetic-8", 5.0, False, "box"), "box_late_visits"] == 0
+    assert not table.loc[("synthetic-8", 5.0, False, "nominal"), "box_feasible_in_set"]
 
 
-def test_plan_instance_falls_back_and_skips(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Without the strong formulation and HGS a budget plan beyond enumeration is skipped with a reason."""
-    import sys
-
-    import rccvrptw.milp
-
+def test_plan_instance_falls_back_and_skips() -> None:
+    """The first planner that supports the instance plans it; with none, the plan is skipped with the reasons."""
     data = synthetic_instance(10).replace(epsilon=1.0, budget=2)
-    monkeypatch.delitem(rccvrptw.milp.FORMULATIONS, "strong")
-    monkeypatch.setattr(sys.modules["rccvrptw.solve"], "METHODS", ("milp", "enumerate"))
-    outcome = plan_instance(data, time_limit=5)
-    assert outcome.status == "skipped" and "box-only" in outcome.reason and outcome.solution is None
+    only_enumeration = [p for p in PLANNERS if p[1] == "enumerate"]
+    outcome = plan_instance(data, time_limit=5, planners=only_enumeration)
+    assert outcome.status == "skipped" and "enumerate" in outcome.reason and outcome.solution is None
+    unknown = plan_instance(data, planners=[("nope", "no-such-method", {})])
+    assert unknown.status == "skipped" and "no-such-method" in unknown.reason
     tiny = synthetic_instance(4).replace(epsilon=1.0, budget=1)
     exact = plan_instance(tiny)
     assert exact.method == "enumerate" and exact.solution is not None

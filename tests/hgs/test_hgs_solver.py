@@ -10,7 +10,19 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from rccvrptw import InputError, ProblemData, evaluate, solve
-from rccvrptw.hgs import SolveParams, compile_kernels, solve_hgs
+from rccvrptw.enumeration import solve_enumerate
+from rccvrptw.hgs import (
+    METHOD,
+    HgsInfo,
+    HgsParams,
+    MaxIterations,
+    NoImprovement,
+    SolveParams,
+    Statistics,
+    compile_kernels,
+    solve_hgs,
+)
+from rccvrptw.methods import Context
 from tests.strategies import tiny_instances
 
 compile_kernels()
@@ -20,7 +32,7 @@ compile_kernels()
 @given(tiny_instances(max_customers=7, budget=True, return_to_depot=None))
 def test_hgs_finds_the_enumeration_optimum(data: ProblemData) -> None:
     """On tiny instances HGS's plan passes the evaluator and matches the enumeration optimum."""
-    exact = solve(data, "enumerate")
+    exact = solve_enumerate(data)
     res = solve_hgs(data, max_iterations=150, seed=1, min_pop_size=10, generation_size=10)
     if exact.status == "optimal":
         assert res.status == "feasible"
@@ -65,15 +77,15 @@ def test_time_limit_is_honoured() -> None:
     wall = time.perf_counter() - t0
     assert res.status == "feasible"
     assert res.runtime_s <= 1.1
-    assert wall <= 1.1 + res.extra["compile_s"] + 0.5  # plus the final evaluator check
+    assert wall <= 1.1 + res.info.compile_s + 0.5  # plus the final evaluator check
 
 
 def test_no_improvement_and_iterations_combine(rc_207_4: ProblemData) -> None:
     """The first criterion met stops the search."""
     res = solve_hgs(rc_207_4, max_iterations=1000, max_no_improvement=20, seed=0)
-    assert res.extra["iterations"] <= 20
+    assert res.info.iterations <= 20
     res = solve_hgs(rc_207_4, max_iterations=5, max_no_improvement=1000, seed=0)
-    assert res.extra["iterations"] == 5
+    assert res.info.iterations == 5
 
 
 def test_statistics_to_csv(tmp_path, rc_207_4: ProblemData) -> None:
@@ -104,7 +116,7 @@ def test_heterogeneous_fleet_budget_and_return() -> None:
 
 def test_bad_options_are_refused(line3: ProblemData) -> None:
     """Unknown options, bad seeds and bad limits raise InputError naming them."""
-    with pytest.raises(InputError, match="unknown option"):
+    with pytest.raises(InputError, match="'population_size' do not apply to method 'hgs'"):
         solve_hgs(line3, max_iterations=1, population_size=3)
     with pytest.raises(InputError, match="seed"):
         solve_hgs(line3, max_iterations=1, seed=-1)
@@ -128,5 +140,68 @@ def test_callback_and_display(caplog, rc_207_4: ProblemData) -> None:
     seen = []
     with caplog.at_level("INFO", logger="rccvrptw.hgs"):
         res = solve_hgs(rc_207_4, time_limit=0.7, seed=0, display=True, callback=seen.append)
-    assert len(seen) == res.extra["iterations"] == len(res.statistics)
+    assert len(seen) == res.info.iterations == len(res.statistics)
     assert any("best" in r.getMessage() for r in caplog.records)
+
+
+def test_registry_entry() -> None:
+    """``hgs`` is registered as a heuristic that takes a stop criterion and an initial plan."""
+    assert METHOD.name == "hgs" and METHOD.params is HgsParams
+    assert not METHOD.exact and METHOD.accepts_stop and METHOD.accepts_initial_solution
+    params = METHOD.make_params(seed=4, min_pop_size=7, num_neighbours=5, swap_star=False)
+    assert params.components.population.min_pop_size == 7
+    assert params.components.neighbourhood == params.components.neighbourhood.__class__(5, swap_star=False)
+    with pytest.raises(InputError, match="gap"):
+        METHOD.make_params(gap=0.1)
+
+
+def test_supports_every_uncertainty_set(rc_207_4: ProblemData) -> None:
+    """Nominal, box and budget sets are all handled."""
+    for data in (rc_207_4.replace(epsilon=0.0), rc_207_4.replace(epsilon=2.0), rc_207_4.replace(budget=1)):
+        assert METHOD.supports(data) is None
+
+
+def test_runner_with_context_stop_and_initial_plan(rc_207_4: ProblemData) -> None:
+    """The runner honours ``ctx.stop`` (combined with params) and starts from ``ctx.initial_solution``."""
+    start = evaluate(rc_207_4, [[c] for c in rc_207_4.customers]).solution
+    ctx = Context.starting_now(None, stop=MaxIterations(7), initial_solution=start)
+    res = METHOD.run(rc_207_4, HgsParams(seed=0, max_iterations=50), ctx)
+    assert res.status == "feasible" and res.info.iterations == 7
+    assert res.objective <= evaluate(rc_207_4, start).total_latency + 1e-9
+    res = METHOD.run(rc_207_4, HgsParams(seed=0, max_iterations=3), Context.starting_now(None, stop=NoImprovement(50)))
+    assert res.info.iterations == 3
+
+
+def test_typed_info_and_statistics(rc_207_4: ProblemData) -> None:
+    """``Result.info`` is an :class:`HgsInfo` with the run's counters; statistics stay a Statistics."""
+    res = solve_hgs(rc_207_4, max_iterations=10, seed=5)
+    info = res.info
+    assert isinstance(info, HgsInfo) and isinstance(res.statistics, Statistics)
+    assert info.iterations == 10 and info.seed == 5 and info.compile_s >= 0.0
+    assert info.local_searches >= 10 and info.move_evaluations == res.statistics.move_evaluations > 0
+    assert 0.0 <= info.time_to_best_s <= res.runtime_s
+    assert info.move_evaluations_per_s == pytest.approx(info.move_evaluations / info.local_search_time_s)
+
+
+def test_solve_params_and_toml(tmp_path, rc_207_4: ProblemData) -> None:
+    """``solve_params=`` and TOML files give the same run as the flat options."""
+    flat = solve_hgs(rc_207_4, max_iterations=20, seed=2, min_pop_size=8, num_neighbours=4)
+    given = solve_hgs(
+        rc_207_4, max_iterations=20, seed=2, solve_params=SolveParams.from_kwargs(min_pop_size=8, num_neighbours=4)
+    )
+    f = tmp_path / "p.toml"
+    f.write_text("[population]\nmin_pop_size = 8\n[neighbourhood]\nnum_neighbours = 4\n")
+    toml = METHOD.run(rc_207_4, HgsParams.from_toml(f, max_iterations=20, seed=2), Context())
+    costs = [r.current_cost for r in flat.statistics.records]
+    assert costs == [r.current_cost for r in given.statistics.records] == [r.current_cost for r in toml.statistics.records]
+    with pytest.raises(InputError, match="not both"):
+        HgsParams(min_pop_size=3, solve_params=SolveParams())
+
+
+def test_through_the_dispatcher_without_a_limit_uses_the_default_stop(line3: ProblemData) -> None:
+    """With no criterion at all the search stops after DEFAULT_NO_IMPROVEMENT idle iterations."""
+    from rccvrptw.hgs import DEFAULT_NO_IMPROVEMENT
+
+    res = solve_hgs(line3, min_pop_size=2, generation_size=2, initial_size_factor=1)
+    assert res.status == "feasible"
+    assert res.info.iterations >= DEFAULT_NO_IMPROVEMENT

@@ -1,13 +1,14 @@
-"""Pricing for the set-partitioning model: a forward labelling for the latency ESPPRC.
+"""Pricing for branch-and-price: a forward labelling for the latency ESPPRC.
 
-A route's latency is ``Σ_k l(v_k)`` with ``l(v_k) = max(r, l(v_{k-1}) + srv + d)``: every
-term depends only on the previous stop's service start, so a forward label
-``(node, time, load, cost, memory)`` carries everything an extension needs. ``cost`` is the
-reduced cost so far, ``Σ l − Σ π``. A label ``A`` dominates ``B`` at the same node when
-``time_A ≤ time_B``, ``cost_A ≤ cost_B``, ``load_A ≤ load_B`` and ``memory_A ⊆ memory_B``:
+A route's latency is the sum of its worst-case service starts, and each start depends only
+on the previous stop's departure (:mod:`rccvrptw.schedule`, one layer: the nominal schedule
+or a box's worst case on ``d̄ + ε``). So a forward label ``(node, leave, load, cost,
+memory)`` carries everything an extension needs; ``cost`` is the reduced cost so far,
+``Σ start − Σ π``. A label ``A`` dominates ``B`` at the same node when
+``leave_A ≤ leave_B``, ``cost_A ≤ cost_B``, ``load_A ≤ load_B`` and ``memory_A ⊆ memory_B``:
 every extension of ``B`` is feasible for ``A`` with service starts no later (the schedule is
-non-decreasing in the start time), hence latency no larger, and the closing penalty (the fleet
-rows' duals, non-decreasing in the load) no larger.
+non-decreasing in the departure time), hence latency no larger, and the closing penalty (the
+fleet rows' duals, non-decreasing in the load) no larger.
 
 ``memory`` is the ng-route memory (Baldacci, Mingozzi & Roberti 2011): extending to ``j``
 keeps the customers of the memory that lie in ``j``'s neighbourhood ``N(j)`` and adds ``j``;
@@ -15,8 +16,10 @@ keeps the customers of the memory that lie in ``j``'s neighbourhood ``N(j)`` and
 elementary shortest path. Heuristic pricing drops the memory from the dominance test (fewer
 labels, still only ng-feasible routes).
 
-The schedule mirrors :func:`rccvrptw.evaluate.evaluate_route` for the box (``d̄ + ε`` on
-every arc, evaluated as ``(leave + d̄) + ε``) so that column costs agree with the evaluator.
+Every extension is one call of the compiled schedule algebra
+(:func:`rccvrptw.schedule_jit.advance`), so a label's latency is the same float as
+:func:`rccvrptw.schedule.route_latency` of its route, and column costs agree with the
+evaluator.
 
 References
 ----------
@@ -30,7 +33,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, objmode
 
-__all__ = ["STATUS_COMPLETE", "STATUS_LABEL_LIMIT", "STATUS_TIME_LIMIT", "ng_neighbourhoods", "price_routes"]
+from rccvrptw.schedule import TOLERANCE
+from rccvrptw.schedule_jit import advance, depart, return_lateness
+
+__all__ = [
+    "NEGATIVE_REDUCED_COST",
+    "STATUS_COMPLETE",
+    "STATUS_LABEL_LIMIT",
+    "STATUS_TIME_LIMIT",
+    "ng_neighbourhoods",
+    "price_routes",
+]
 
 #: The labelling ran to completion (exact when the dominance used the memory).
 STATUS_COMPLETE = 0
@@ -38,6 +51,9 @@ STATUS_COMPLETE = 0
 STATUS_LABEL_LIMIT = 1
 #: Stopped at the deadline.
 STATUS_TIME_LIMIT = 2
+
+#: A closed route is returned as a column candidate when its reduced cost is below ``−`` this.
+NEGATIVE_REDUCED_COST = 1e-9
 
 _TIME_CHECK = 2048
 
@@ -66,12 +82,7 @@ def ng_neighbourhoods(time: np.ndarray, size: int) -> np.ndarray:
 
 @njit(cache=True)
 def price_routes(  # type: ignore[no-untyped-def]
-    d,
-    eps,
-    srv,
-    ready,
-    due,
-    demand,
+    tab,
     capacity,
     duals,
     thresholds,
@@ -79,21 +90,17 @@ def price_routes(  # type: ignore[no-untyped-def]
     allowed,
     ng,
     use_sets,
-    return_to_depot,
-    horizon,
     max_cols,
     max_labels,
     deadline,
-    tol,
 ):
     """Labelling for routes of negative reduced cost.
 
     Parameters
     ----------
-    d, eps
-        Nominal travel times and their deviation (the schedule uses ``d + eps``).
-    srv, ready, due, demand
-        Per node; index 0 is the depot.
+    tab
+        The one-layer schedule tables (:func:`rccvrptw.schedule.tables` of view ``"worst"``
+        for a nominal or box instance).
     capacity
         Largest load a route may carry.
     duals
@@ -108,31 +115,28 @@ def price_routes(  # type: ignore[no-untyped-def]
         ng neighbourhoods (bit sets, see :func:`ng_neighbourhoods`).
     use_sets
         Compare memories in the dominance (exact); ``False`` gives a heuristic.
-    return_to_depot, horizon
-        A route must be back at the depot by ``horizon``.
     max_cols
         Routes to return at most (the best ones).
     max_labels
         Stop with :data:`STATUS_LABEL_LIMIT` beyond this many labels.
     deadline
         ``time.perf_counter()`` value at which to stop with :data:`STATUS_TIME_LIMIT`.
-    tol
-        Feasibility tolerance on windows and capacity (the evaluator's).
 
     Returns
     -------
     tuple
         ``(status, routes, lengths, reduced_costs, latencies, min_reduced_cost, labels)``;
         ``routes[k, :lengths[k]]`` is the k-th route by increasing reduced cost (only routes
-        with reduced cost below ``-1e-9``); ``min_reduced_cost`` is over every route closed
-        (``inf`` when none), exact only for a complete run with ``use_sets``.
+        with reduced cost below ``−NEGATIVE_REDUCED_COST``); ``min_reduced_cost`` is over
+        every route closed (``inf`` when none), exact only for a complete run with
+        ``use_sets``.
     """
-    n = d.shape[0] - 1
+    n = tab.base.shape[0] - 1
     words = ng.shape[1]
     cap0 = 1024
     node = np.empty(cap0, dtype=np.int32)
     parent = np.empty(cap0, dtype=np.int32)
-    times = np.empty(cap0, dtype=np.float64)
+    leaves = np.empty(cap0, dtype=np.float64)
     loads = np.empty(cap0, dtype=np.float64)
     costs = np.empty(cap0, dtype=np.float64)
     lats = np.empty(cap0, dtype=np.float64)
@@ -147,9 +151,14 @@ def price_routes(  # type: ignore[no-untyped-def]
     cand_rc = np.empty(64, dtype=np.float64)
     ncand = 0
     min_rc = np.inf
-    status = 0
+    status = STATUS_COMPLETE
     new_mem = np.zeros(words, dtype=np.uint64)
     one = np.uint64(1)
+    # one-layer departure buffers of the schedule algebra
+    leave_in = np.empty(1, dtype=np.float64)
+    leave_out = np.empty(1, dtype=np.float64)
+    depot_leave = np.empty(1, dtype=np.float64)
+    depart(tab, depot_leave)
 
     k = -1  # the label being extended (-1: the depot)
     processed = 0
@@ -163,16 +172,16 @@ def price_routes(  # type: ignore[no-untyped-def]
                 with objmode(now="float64"):
                     now = _perf_counter()
                 if now > deadline:
-                    status = 2
+                    status = STATUS_TIME_LIMIT
                     break
             i = node[k]
-            t_leave = times[k] + srv[i]
+            leave0 = leaves[k]
             load0 = loads[k]
             cost0 = costs[k]
             lat0 = lats[k]
         else:
             i = 0
-            t_leave = srv[0]
+            leave0 = depot_leave[0]
             load0 = 0.0
             cost0 = 0.0
             lat0 = 0.0
@@ -183,13 +192,14 @@ def price_routes(  # type: ignore[no-untyped-def]
             jb = one << np.uint64(j % 64)
             if k >= 0 and (mem[k, jw] & jb):
                 continue
-            q = load0 + demand[j]
-            if q > capacity + tol:
+            q = load0 + tab.demand[j]
+            if q > capacity + TOLERANCE:
                 continue
-            arr = (t_leave + d[i, j]) + eps[i, j]
-            start = arr if arr > ready[j] else ready[j]
-            if start > due[j] + tol:
+            leave_in[0] = leave0
+            start, _late = advance(tab, i, j, leave_in, leave_out, False)
+            if start > tab.due[j] + TOLERANCE:
                 continue
+            leave = leave_out[0]
             c = cost0 + start - duals[j]
             # memory of the new label
             for w in range(words):
@@ -202,7 +212,7 @@ def price_routes(  # type: ignore[no-untyped-def]
             for p in range(m):
                 b = buckets[j, p]
                 if not dominated:
-                    if times[b] <= start and costs[b] <= c and loads[b] <= q:
+                    if leaves[b] <= leave and costs[b] <= c and loads[b] <= q:
                         sub = True
                         if use_sets:
                             for w in range(words):
@@ -211,7 +221,7 @@ def price_routes(  # type: ignore[no-untyped-def]
                                     break
                         if sub:
                             dominated = True
-                    if not dominated and start <= times[b] and c <= costs[b] and q <= loads[b]:
+                    if not dominated and leave <= leaves[b] and c <= costs[b] and q <= loads[b]:
                         sub = True
                         if use_sets:
                             for w in range(words):
@@ -227,19 +237,17 @@ def price_routes(  # type: ignore[no-untyped-def]
             if dominated:
                 continue
             if count >= max_labels:
-                status = 1
+                status = STATUS_LABEL_LIMIT
                 break
             if count >= node.shape[0]:
                 size = node.shape[0] * 2
-                node = _grow_i(node, size)
-                parent = _grow_i(parent, size)
-                times = _grow_f(times, size)
-                loads = _grow_f(loads, size)
-                costs = _grow_f(costs, size)
-                lats = _grow_f(lats, size)
-                alive2 = np.empty(size, dtype=np.bool_)
-                alive2[:count] = alive[:count]
-                alive = alive2
+                node = _grow(node, size)
+                parent = _grow(parent, size)
+                leaves = _grow(leaves, size)
+                loads = _grow(loads, size)
+                costs = _grow(costs, size)
+                lats = _grow(lats, size)
+                alive = _grow(alive, size)
                 mem2 = np.zeros((size, words), dtype=np.uint64)
                 mem2[:count] = mem[:count]
                 mem = mem2
@@ -247,7 +255,7 @@ def price_routes(  # type: ignore[no-untyped-def]
             count += 1
             node[lab] = j
             parent[lab] = k
-            times[lab] = start
+            leaves[lab] = leave
             loads[lab] = q
             costs[lab] = c
             lats[lab] = lat0 + start
@@ -265,29 +273,32 @@ def price_routes(  # type: ignore[no-untyped-def]
             # closing the route at j
             if not allowed[j, 0]:
                 continue
-            if return_to_depot:
-                back = ((start + srv[j]) + d[j, 0]) + eps[j, 0]
-                if back > horizon + tol:
-                    continue
+            if return_lateness(tab, leave_out, j) > TOLERANCE:
+                continue
             rc = c
             for t in range(thresholds.shape[0]):
-                if q > thresholds[t] + tol:
+                if q > thresholds[t] + TOLERANCE:
                     rc += penalties[t]
             if rc < min_rc:
                 min_rc = rc
-            if rc < -1e-9:
+            if rc < -NEGATIVE_REDUCED_COST:
                 if ncand >= cand.shape[0]:
-                    cand = _grow_i(cand, cand.shape[0] * 2)
-                    cand_rc = _grow_f(cand_rc, cand_rc.shape[0] * 2)
+                    cand = _grow(cand, cand.shape[0] * 2)
+                    cand_rc = _grow(cand_rc, cand_rc.shape[0] * 2)
                 cand[ncand] = lab
                 cand_rc[ncand] = rc
                 ncand += 1
-        if status != 0:
+        if status != STATUS_COMPLETE:
             break
         k += 1
+    return _best_routes(node, parent, lats, cand[:ncand], cand_rc[:ncand], max_cols, status, min_rc, count)
 
-    order = np.argsort(cand_rc[:ncand])
-    m = min(max_cols, ncand)
+
+@njit(cache=True)
+def _best_routes(node, parent, lats, cand, cand_rc, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
+    """The ``max_cols`` candidates of least reduced cost, traced back through their parents."""
+    order = np.argsort(cand_rc)
+    m = min(max_cols, cand.shape[0])
     lengths = np.zeros(m, dtype=np.int32)
     for r in range(m):
         x = cand[order[r]]
@@ -314,14 +325,7 @@ def price_routes(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _grow_i(a, size):  # type: ignore[no-untyped-def]
-    out = np.empty(size, dtype=a.dtype)
-    out[: a.shape[0]] = a
-    return out
-
-
-@njit(cache=True)
-def _grow_f(a, size):  # type: ignore[no-untyped-def]
+def _grow(a, size):  # type: ignore[no-untyped-def]
     out = np.empty(size, dtype=a.dtype)
     out[: a.shape[0]] = a
     return out

@@ -1,0 +1,60 @@
+r"""Branch-and-price on the route-based set-partitioning model (``method="bp"``).
+
+Master problem over routes ``r`` (columns), ``λ_r ≥ 0``, ``c_r`` the route's worst-case
+latency (:func:`rccvrptw.schedule.route_latency` on the ``"worst"`` tables: the nominal
+schedule, or a box's schedule on ``d̄ + ε``)::
+
+    min  Σ_r c_r λ_r
+    s.t. Σ_r a_ir λ_r = 1                       i ∈ C        (serve once; π_i)
+         Σ_{r: q_r > c_(t+1)} λ_r ≤ M_t           t            (fleet; μ_t ≤ 0)
+
+Vehicle capacities sorted ``c_1 > c_2 > … > c_T`` with ``m_t`` vehicles each,
+``M_t = m_1 + … + m_t``, ``c_(T+1) = −∞``: the route counts needing a vehicle of capacity
+``≥ c_t`` (Hall's condition for the nested capacity sets), the last row being ``Σ λ ≤ K``.
+Partitioning (``= 1``) rows, not covering: with windows, dropping a visit may make a route
+later, not earlier. One artificial column per customer row (cost above any plan's latency)
+keeps every restricted master feasible.
+
+Pricing (:mod:`rccvrptw.bp.pricing`): routes of negative reduced cost
+``c_r − Σ_{i∈r} π_i − Σ_t μ_t [q_r > c_(t+1)]`` by forward labelling with ng-route memory;
+first with a heuristic dominance, then exact. The LP bound with ng-routes is valid; an
+integer solution uses only elementary routes (a repeated customer would cover its row twice).
+
+Branching (:mod:`rccvrptw.bp.search`): first on the number of routes ``Σ λ`` when
+fractional, then on the arc flow ``x_ij = Σ_r λ_r [i→j ∈ r]`` closest to ½ (depot arcs
+included): the "0" child forbids the arc, the "1" child forbids every other arc out of ``i``
+and into ``j``. Both are enforced in the pricing (forbidden arcs) and in the master (columns
+using a forbidden arc are fixed at 0). Integral arc flows give an integral plan. Nodes are
+explored best bound first; the incumbent comes from the initial plan, integral node LPs, and
+the restricted master solved as a MIP over the columns generated (HiGHS). The returned plan
+is re-checked by the evaluator (:func:`rccvrptw.evaluate.verified`).
+
+Budget uncertainty (``Γ ≥ 1``) is refused: a route's worst case is then not one schedule, so
+neither the column costs nor the labels apply; ``method="milp"`` solves it.
+
+References
+----------
+Desrochers, Desrosiers & Solomon (1992), a new optimization algorithm for the vehicle routing
+problem with time windows. Baldacci, Mingozzi & Roberti (2011), ng-route relaxation.
+Ngueveu, Prins & Wolfler Calvo (2010) and Lysgaard & Wøhlk (2014), the cumulative CVRP and its
+branch-and-cut-and-price.
+"""
+
+from __future__ import annotations
+
+from rccvrptw.bp.params import BpInfo, BpParams
+from rccvrptw.bp.solver import run_bp, solve_bp, supports_bp
+from rccvrptw.methods import Method
+
+__all__ = ["METHOD", "BpInfo", "BpParams", "solve_bp"]
+
+METHOD = Method(
+    name="bp",
+    params=BpParams,
+    run=run_bp,
+    supports=supports_bp,
+    exact=True,
+    accepts_stop=False,
+    accepts_initial_solution=True,
+    description="branch-and-price on routes (exact; nominal and box uncertainty, wide time windows)",
+)

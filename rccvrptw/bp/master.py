@@ -1,0 +1,336 @@
+"""The restricted master LP of branch-and-price (highspy), its columns and the pricing call.
+
+Columns are routes; a route's cost is its worst-case latency
+(:func:`rccvrptw.schedule.route_latency` on the ``"worst"`` tables), the same float the
+labelling (:mod:`rccvrptw.bp.pricing`) accumulates. See :mod:`rccvrptw.bp` for the model.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rccvrptw.arcs import eliminate_arcs
+from rccvrptw.bp.params import BpParams
+from rccvrptw.bp.pricing import STATUS_LABEL_LIMIT, ng_neighbourhoods, price_routes
+from rccvrptw.highs import match_highs_threads
+from rccvrptw.problem import ProblemData
+from rccvrptw.schedule import TOLERANCE, route_latency, tables
+
+__all__ = ["REDUCED_COST_TOL", "Master", "Pricing", "new_highs"]
+
+log = logging.getLogger(__name__)
+
+#: A priced route enters the master when its reduced cost is below ``−REDUCED_COST_TOL``.
+REDUCED_COST_TOL = 1e-6
+
+
+def new_highs(threads: int | None) -> Any:
+    """A quiet ``highspy.Highs`` on ``threads`` threads (HiGHS's thread pool matched to them).
+
+    Its constructor writes a banner to the C-level stdout, which is captured.
+    """
+    import io
+
+    import highspy
+    from pyomo.common.tee import capture_output
+
+    banner = io.StringIO()
+    with capture_output(banner, capture_fd=True):
+        h = highspy.Highs()
+    if banner.getvalue():
+        log.debug("highspy: %s", banner.getvalue().strip())
+    h.setOptionValue("output_flag", False)
+    if threads is not None:
+        h.setOptionValue("threads", int(threads))
+    match_highs_threads(threads)
+    return h
+
+
+@dataclass(frozen=True)
+class Pricing:
+    """One labelling run: its status, the routes of negative reduced cost and their latencies."""
+
+    status: int
+    routes: list[tuple[int, ...]]
+    latencies: list[float]
+    min_reduced_cost: float
+
+
+class Master:
+    """The restricted master LP in highspy, its columns and the pricing around it."""
+
+    def __init__(self, data: ProblemData, params: BpParams) -> None:
+        import highspy
+
+        self.highspy = highspy
+        self.data = data
+        self.params = params
+        self.tab = tables(data, "worst")
+        if self.tab.layers != 0:
+            raise ValueError("branch-and-price: the worst case must be one schedule layer (nominal or box)")
+        n = data.num_customers
+        self.n = n
+        types = data.vehicle_types
+        self.caps = [c for c, _ in types]
+        self.capacity = self.caps[0]
+        self.fleet_rhs = list(itertools.accumulate(k for _, k in types))
+        # thresholds[t]: a route needs a vehicle of capacity >= caps[t] when load > thresholds[t]
+        self.thresholds = np.array([*self.caps[1:], -1.0], dtype=np.float64)
+        self.K = data.num_vehicles
+        self.num_rows = n + len(self.caps)
+        self.count_row = n + len(self.caps) - 1
+        self.base_allowed = self._base_arcs()
+        self.ng_size = min(params.ng_size or n, n)
+        self.ng = ng_neighbourhoods(self.tab.deviated, self.ng_size)
+        self.art_cost = 10.0 * float(np.sum(self.tab.due[1:])) + 1000.0
+        self.max_cols = params.columns_per_iteration or max(20, 2 * n)
+        self.h = self._empty_master(params.threads)
+        self.routes: list[tuple[int, ...]] = []
+        self.costs: list[float] = []
+        self.route_set: set[tuple[int, ...]] = set()
+        self.arc_ids: list[np.ndarray] = []
+        self._arc_flat = np.zeros(0, dtype=np.int64)
+        self._arc_col = np.zeros(0, dtype=np.int64)
+        self._flat_dirty = False
+        self.pricing_calls = 0
+        self.pricing_time = 0.0
+        self.labels = 0
+        self.label_limit_hits = 0
+        self.lp_solves = 0
+        self.lp_time = 0.0
+
+    # ------------------------------------------------------------------ data
+    def _base_arcs(self) -> np.ndarray:
+        n = self.n
+        allowed = np.zeros((n + 1, n + 1), dtype=np.bool_)
+        for i, j in eliminate_arcs(self.data).arcs:
+            allowed[i, j] = True
+        np.fill_diagonal(allowed, False)
+        return allowed
+
+    def _empty_master(self, threads: int | None) -> Any:
+        """The master with its rows and one artificial column per customer row."""
+        inf = self.highspy.kHighsInf
+        n = self.n
+        h = new_highs(threads)
+        lower, upper = self.row_bounds()
+        empty_i = np.array([], dtype=np.int32)
+        h.addRows(self.num_rows, lower, upper, 0, empty_i, empty_i, np.array([], dtype=np.float64))
+        idx = np.arange(n, dtype=np.int32)
+        h.addCols(n, np.full(n, self.art_cost), np.zeros(n), np.full(n, inf), n, idx, idx, np.ones(n))
+        return h
+
+    def row_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the customer rows (``= 1``) and the fleet rows (``≤ M_t``)."""
+        inf = self.highspy.kHighsInf
+        lower = np.array([1.0] * self.n + [-inf] * len(self.caps))
+        upper = np.array([1.0] * self.n + [float(m) for m in self.fleet_rhs])
+        return lower, upper
+
+    def route_cost(self, route: tuple[int, ...]) -> float | None:
+        """Worst-case latency of ``route`` (``None`` if it misses a window, the return or the capacity)."""
+        cost = route_latency(self.tab, route, self.capacity)
+        return None if math.isinf(cost) else cost
+
+    def fleet_coefficients(self, route: tuple[int, ...]) -> list[int]:
+        """Fleet rows the route counts in: those whose capacity threshold its load exceeds."""
+        load = float(self.tab.demand[list(route)].sum())
+        return [t for t, thr in enumerate(self.thresholds) if load > thr + TOLERANCE]
+
+    def column(self, route: tuple[int, ...]) -> tuple[list[int], list[float]]:
+        """Row indices and coefficients of ``route``'s column (visits per customer, fleet rows)."""
+        counts: dict[int, int] = {}
+        for v in route:
+            counts[v] = counts.get(v, 0) + 1
+        index = [v - 1 for v in sorted(counts)]
+        value = [float(counts[v]) for v in sorted(counts)]
+        for t in self.fleet_coefficients(route):
+            index.append(self.n + t)
+            value.append(1.0)
+        return index, value
+
+    # ------------------------------------------------------------------ columns
+    def add_routes(self, routes: list[tuple[int, ...]], costs: list[float] | None = None) -> int:
+        """Add new routes (duplicates and infeasible routes skipped); returns how many were added."""
+        n = self.n
+        starts: list[int] = []
+        index: list[int] = []
+        value: list[float] = []
+        new_costs: list[float] = []
+        for k, route in enumerate(routes):
+            if route in self.route_set or not route:
+                continue
+            cost = self.route_cost(route) if costs is None else costs[k]
+            if cost is None:
+                continue
+            rows, coefs = self.column(route)
+            starts.append(len(index))
+            index += rows
+            value += coefs
+            self.route_set.add(route)
+            self.routes.append(route)
+            self.costs.append(float(cost))
+            path = (0, *route, 0)
+            self.arc_ids.append(np.array([a * (n + 1) + b for a, b in itertools.pairwise(path)], dtype=np.int64))
+            new_costs.append(float(cost))
+        m = len(new_costs)
+        if m:
+            inf = self.highspy.kHighsInf
+            self.h.addCols(
+                m,
+                np.array(new_costs),
+                np.zeros(m),
+                np.full(m, inf),
+                len(index),
+                np.array(starts, dtype=np.int32),
+                np.array(index, dtype=np.int32),
+                np.array(value, dtype=np.float64),
+            )
+            self._flat_dirty = True
+        return m
+
+    def _flat(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._flat_dirty:
+            self._arc_flat = np.concatenate(self.arc_ids) if self.arc_ids else np.zeros(0, dtype=np.int64)
+            self._arc_col = np.repeat(np.arange(len(self.arc_ids), dtype=np.int64), [len(a) for a in self.arc_ids])
+            self._flat_dirty = False
+        return self._arc_flat, self._arc_col
+
+    def column_allowed(self, forbidden_mask: np.ndarray) -> np.ndarray:
+        """Per route column: uses no forbidden arc."""
+        flat, col = self._flat()
+        bad = np.bincount(col, weights=forbidden_mask.ravel()[flat].astype(np.float64), minlength=len(self.routes))
+        return bad == 0
+
+    def arc_flows(self, values: np.ndarray) -> np.ndarray:
+        """``x_ij = Σ_r λ_r [i→j ∈ r]`` as an ``(n+1, n+1)`` matrix."""
+        flat, col = self._flat()
+        n1 = self.n + 1
+        flows = np.bincount(flat, weights=values[col], minlength=n1 * n1)
+        return flows.reshape(n1, n1)
+
+    # ------------------------------------------------------------------ node setup and LP
+    def set_node(self, forbidden_arcs: frozenset[tuple[int, int]], count_lo: int, count_hi: int) -> np.ndarray:
+        """Apply a node's branching decisions to the master; returns the allowed-arc matrix.
+
+        Columns using a forbidden arc are fixed at 0; the route count lies in
+        ``[count_lo, count_hi]``.
+        """
+        n1 = self.n + 1
+        forbidden = np.zeros((n1, n1), dtype=np.bool_)
+        for i, j in forbidden_arcs:
+            forbidden[i, j] = True
+        ncols = len(self.routes)
+        if ncols:
+            ok = self.column_allowed(forbidden)
+            inf = self.highspy.kHighsInf
+            idx = np.arange(self.n, self.n + ncols, dtype=np.int32)
+            self.h.changeColsBounds(ncols, idx, np.zeros(ncols), np.where(ok, inf, 0.0))
+        lo = -self.highspy.kHighsInf if count_lo <= 0 else float(count_lo)
+        self.h.changeRowBounds(self.count_row, lo, float(min(count_hi, self.fleet_rhs[-1])))
+        return self.base_allowed & ~forbidden
+
+    def solve_lp(self) -> tuple[bool, float, np.ndarray, np.ndarray]:
+        """Solve the restricted master; returns (ok, value, primal values, row duals)."""
+        t0 = time.perf_counter()
+        self.h.run()
+        self.lp_time += time.perf_counter() - t0
+        self.lp_solves += 1
+        status = self.h.getModelStatus()
+        if status != self.highspy.HighsModelStatus.kOptimal:
+            return False, math.inf, np.zeros(0), np.zeros(0)
+        sol = self.h.getSolution()
+        value = float(self.h.getInfo().objective_function_value)
+        return True, value, np.asarray(sol.col_value), np.asarray(sol.row_dual)
+
+    def estimate_lp(self, iterations: int) -> float:
+        """Objective after at most ``iterations`` simplex iterations (an estimate for branching)."""
+        hs = self.highspy
+        self.h.setOptionValue("simplex_iteration_limit", int(iterations))
+        t0 = time.perf_counter()
+        try:
+            self.h.run()
+        finally:
+            self.h.setOptionValue("simplex_iteration_limit", hs.kHighsIInf)
+        self.lp_time += time.perf_counter() - t0
+        self.lp_solves += 1
+        status = self.h.getModelStatus()
+        if status in (hs.HighsModelStatus.kOptimal, hs.HighsModelStatus.kIterationLimit):
+            return float(self.h.getInfo().objective_function_value)
+        return math.inf
+
+    def price(self, duals: np.ndarray, allowed: np.ndarray, exact: bool, deadline: float) -> Pricing:
+        """Run the labelling on the master's duals (``exact``: dominance with the ng memory)."""
+        n = self.n
+        pi = np.zeros(n + 1)
+        pi[1:] = duals[:n]
+        penalties = -np.asarray(duals[n : n + len(self.caps)], dtype=np.float64)
+        # duals of the capacity rows are <= 0; clip round-off so the load dominance holds
+        penalties[:-1] = np.maximum(penalties[:-1], 0.0)
+        t0 = time.perf_counter()
+        status, routes, lengths, rcs, lats, min_rc, labels = price_routes(
+            self.tab,
+            float(self.capacity),
+            pi,
+            self.thresholds,
+            penalties,
+            allowed,
+            self.ng,
+            exact,
+            int(self.max_cols),
+            int(self.params.max_labels),
+            float(deadline),
+        )
+        self.pricing_time += time.perf_counter() - t0
+        self.pricing_calls += 1
+        self.labels += int(labels)
+        self.label_limit_hits += int(status == STATUS_LABEL_LIMIT)
+        keep = [r for r in range(routes.shape[0]) if rcs[r] < -REDUCED_COST_TOL]
+        out = [tuple(int(v) for v in routes[r, : lengths[r]]) for r in keep]
+        return Pricing(int(status), out, [float(lats[r]) for r in keep], float(min_rc))
+
+    def solve_as_mip(self, seconds: float, gap: float) -> list[tuple[int, ...]] | None:
+        """The master as a MIP over the elementary columns generated (no branching decisions).
+
+        Returns the routes of the best plan HiGHS finds within ``seconds``, or ``None``.
+        """
+        hs = self.highspy
+        h = new_highs(self.params.threads)
+        h.setOptionValue("time_limit", float(seconds))
+        h.setOptionValue("mip_rel_gap", float(gap))
+        lower, upper = self.row_bounds()
+        starts: list[int] = []
+        index: list[int] = []
+        value: list[float] = []
+        cols = [c for c, r in enumerate(self.routes) if len(set(r)) == len(r)]
+        for c in cols:
+            rows, coefs = self.column(self.routes[c])
+            starts.append(len(index))
+            index += rows
+            value += coefs
+        k = len(cols)
+        empty_i = np.array([], dtype=np.int32)
+        h.addRows(len(lower), lower, upper, 0, empty_i, empty_i, np.array([], dtype=np.float64))
+        h.addCols(
+            k,
+            np.array([self.costs[c] for c in cols]),
+            np.zeros(k),
+            np.ones(k),
+            len(index),
+            np.array(starts, dtype=np.int32),
+            np.array(index, dtype=np.int32),
+            np.array(value),
+        )
+        h.changeColsIntegrality(k, np.arange(k, dtype=np.int32), np.array([hs.HighsVarType.kInteger] * k))
+        h.run()
+        if h.getInfo().primal_solution_status != 2:  # kSolutionStatusFeasible
+            return None
+        x = np.asarray(h.getSolution().col_value)
+        return [self.routes[cols[c]] for c in range(k) if x[c] > 0.5]

@@ -1,0 +1,132 @@
+"""Options and result information of branch-and-price (``method="bp"``)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from rccvrptw.errors import InputError
+
+__all__ = ["BpInfo", "BpParams"]
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class BpParams:
+    """Parameters of the branch-and-price.
+
+    Parameters
+    ----------
+    gap
+        Relative optimality gap: ``optimal`` means ``(objective − bound) / objective ≤ gap``.
+    threads
+        HiGHS threads for the master LPs and the MIP heuristic (``None``: HiGHS's default).
+    log
+        Log the search's progress (root bound, incumbents, nodes) at INFO level on the
+        ``rccvrptw.bp`` logger (DEBUG otherwise).
+    ng_size
+        ng-neighbourhood size (each customer and its nearest ``ng_size − 1``); ``0`` or
+        ``≥ n`` gives elementary pricing.
+    columns_per_iteration
+        Routes added per pricing round at most (``0``: ``max(20, 2n)``).
+    max_labels
+        Label limit of one pricing call (beyond it the call is not exact, and the node's bound
+        is not proven).
+    mip_heuristic_time
+        Seconds for the restricted master solved as a MIP after the root (and every
+        ``mip_heuristic_every`` nodes); ``0`` disables it.
+    mip_heuristic_every
+        Nodes between MIP-heuristic runs.
+    strong_branching
+        Candidate arcs (most fractional first) scored by the restricted-master LPs of their
+        two children (product of the bound gains); ``0`` or ``1``: the most fractional arc.
+    strong_branching_iterations
+        Simplex iterations per strong-branching LP at most (``0``: solve them to optimality;
+        a limit of 100 made rc_203.2 at ε = 5 far slower: 836 nodes unfinished in 120 s
+        instead of 126 nodes in 15 s).
+    """
+
+    gap: float = 1e-6
+    threads: int | None = None
+    log: bool = False
+    ng_size: int = 16
+    columns_per_iteration: int = 0
+    max_labels: int = 5_000_000
+    mip_heuristic_time: float = 1.0
+    mip_heuristic_every: int = 200
+    strong_branching: int = 8
+    strong_branching_iterations: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.gap, int | float) or isinstance(self.gap, bool) or not 0 <= self.gap < 1:
+            raise InputError(f"gap: relative gap must be a number in [0, 1), got {self.gap!r}")
+        if self.threads is not None and (not _is_int(self.threads) or self.threads < 1):
+            raise InputError(f"threads: must be a positive integer or None (HiGHS's default), got {self.threads!r}")
+        if not isinstance(self.log, bool):
+            raise InputError(f"log: must be True or False, got {self.log!r}")
+        self._non_negative_int("ng_size", "0 gives elementary pricing")
+        self._non_negative_int("columns_per_iteration", "0 adds max(20, 2n) routes per round")
+        self._non_negative_int("strong_branching", "0 or 1 branches on the most fractional arc")
+        self._non_negative_int("strong_branching_iterations", "0 solves the strong-branching LPs to optimality")
+        if not _is_int(self.max_labels) or self.max_labels < 1:
+            raise InputError(f"max_labels: must be a positive integer, got {self.max_labels!r}")
+        t = self.mip_heuristic_time
+        if not isinstance(t, int | float) or isinstance(t, bool) or not (t >= 0 and math.isfinite(t)):
+            raise InputError(f"mip_heuristic_time: must be a finite number of seconds >= 0 (0 disables it), got {t!r}")
+        if not _is_int(self.mip_heuristic_every) or self.mip_heuristic_every < 1:
+            raise InputError(
+                f"mip_heuristic_every: must be a positive number of nodes, got {self.mip_heuristic_every!r}"
+            )
+
+    def _non_negative_int(self, name: str, hint: str) -> None:
+        value = getattr(self, name)
+        if not _is_int(value) or value < 0:
+            raise InputError(f"{name}: must be an integer >= 0 ({hint}), got {value!r}")
+
+
+@dataclass(frozen=True)
+class BpInfo:
+    """What a branch-and-price run did (``Result.info`` of ``method="bp"``).
+
+    Attributes
+    ----------
+    nodes
+        Search-tree nodes solved.
+    columns
+        Routes generated (columns of the master, artificial ones excluded).
+    root_bound, root_time_s
+        Lower bound of the root node and when it was known (``None``: the root was not solved).
+    bound_history
+        ``(seconds, lower bound, incumbent)`` each time either changed (``inf``: no incumbent).
+    lp_solves, lp_time_s
+        Restricted-master LPs solved and their time.
+    pricing_calls, pricing_time_s, labels
+        Labelling runs, their time and the labels they created in total.
+    label_limit_hits
+        Pricing calls stopped at ``max_labels`` (their nodes' bounds are not proven).
+    arcs
+        Arcs kept by the preprocessing (:func:`rccvrptw.arcs.eliminate_arcs`), depot arcs included.
+    ng_size
+        The ng-neighbourhood size used (``n``: elementary).
+    warm_start, start_objective
+        Where the initial plan came from and its objective (``None`` without one).
+    """
+
+    nodes: int
+    columns: int
+    root_bound: float | None
+    root_time_s: float | None
+    bound_history: tuple[tuple[float, float, float], ...]
+    lp_solves: int
+    lp_time_s: float
+    pricing_calls: int
+    pricing_time_s: float
+    labels: int
+    label_limit_hits: int
+    arcs: int
+    ng_size: int
+    warm_start: str = "none"
+    start_objective: float | None = None

@@ -1,0 +1,355 @@
+"""The branch-and-price tree: column generation per node, branching, incumbents, the bound.
+
+Nodes are explored best bound first. A node's bound is its LP value at convergence of the
+column generation, raised during it by the Lagrangian bound ``LP + K·min(0, min reduced cost)``
+whenever an exact pricing run completes. A node whose pricing stopped at the label limit keeps
+its parent's bound, and is never counted as proven: when such a node is closed by an integral
+LP, its bound stays in the global bound (:attr:`BranchAndPrice.unproven_bound`), so the run
+cannot be reported optimal unless the incumbent meets that bound within the gap.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from rccvrptw.bp.master import Master
+from rccvrptw.bp.params import BpParams
+from rccvrptw.bp.pricing import STATUS_COMPLETE
+from rccvrptw.errors import EvaluationMismatchError
+from rccvrptw.evaluate import Solution, evaluate
+from rccvrptw.problem import ProblemData
+from rccvrptw.schedule import TOLERANCE
+
+__all__ = ["BranchAndPrice", "SearchStatus"]
+
+log = logging.getLogger("rccvrptw.bp")
+
+#: LP values closer than this to an integer are integral (route counts, arc flows).
+INTEGRALITY_TOL = 1e-6
+#: A plan replaces the incumbent when it is cheaper by more than this.
+IMPROVEMENT = 1e-9
+#: Absolute floor of the pruning gap (a node is pruned when it cannot improve by more).
+ABSOLUTE_GAP = 1e-9
+#: Least bound gain credited to a strong-branching child, and the cap of one gain.
+_MIN_GAIN, _MAX_GAIN = 1e-6, 1e12
+#: Seconds between progress lines.
+_PROGRESS_EVERY = 5.0
+
+SearchStatus = Literal["optimal", "feasible", "infeasible", "no_solution"]
+
+
+@dataclass(order=True)
+class _Node:
+    bound: float
+    ident: int
+    forbidden: frozenset[tuple[int, int]] = field(compare=False)
+    count_lo: int = field(compare=False)
+    count_hi: int = field(compare=False)
+    depth: int = field(compare=False, default=0)
+
+    def child(
+        self, forbidden: frozenset[tuple[int, int]] | None = None, lo: int | None = None, hi: int | None = None
+    ) -> _Node:
+        """A child with the given decisions replaced (bound and identity set when queued)."""
+        return _Node(
+            self.bound,
+            0,
+            self.forbidden if forbidden is None else forbidden,
+            self.count_lo if lo is None else lo,
+            self.count_hi if hi is None else hi,
+            self.depth + 1,
+        )
+
+
+@dataclass
+class _NodeOutcome:
+    bound: float  # valid lower bound of the node (LP value at convergence, or parent's)
+    solved: bool  # column generation converged (bound is the node's LP bound)
+    values: np.ndarray | None = None  # λ of the route columns at the final LP
+    artificial: float = 0.0  # total artificial value in the final LP
+    exact: bool = True  # False when the pricing hit its label limit: ``bound`` is the parent's
+
+
+class BranchAndPrice:
+    """Best-bound branch-and-price over :class:`~rccvrptw.bp.master.Master`.
+
+    Parameters
+    ----------
+    data
+        A nominal or box instance.
+    params
+        The options.
+    deadline
+        ``time.perf_counter()`` value at which to stop (``inf``: none).
+    start
+        A plan used as the first incumbent and as columns.
+    verbose
+        Log progress at INFO level (DEBUG otherwise).
+    """
+
+    def __init__(
+        self, data: ProblemData, params: BpParams, deadline: float, start: Solution | None, *, verbose: bool = False
+    ) -> None:
+        self.data = data
+        self.params = params
+        self.t0 = time.perf_counter()
+        self.deadline = deadline
+        self.say: Callable[..., None] = log.info if verbose else log.debug
+        self.master = Master(data, params)
+        self.incumbent: Solution | None = None
+        self.incumbent_cost = math.inf
+        self.lower = -math.inf
+        self.history: list[tuple[float, float, float]] = []
+        self.nodes = 0
+        self.root_bound: float | None = None
+        self.root_time: float | None = None
+        # least bound of nodes closed without a proven LP bound (pricing label limit)
+        self.unproven_bound = math.inf
+        self.master.add_routes([(i,) for i in range(1, data.num_customers + 1)])
+        if start is not None:
+            self.offer(start)
+            self.master.add_routes([tuple(r) for r in start.routes])
+
+    # ------------------------------------------------------------------ incumbent and bound
+    def offer(self, solution: Solution) -> bool:
+        """Make ``solution`` the incumbent when it is feasible and cheaper."""
+        ev = evaluate(self.data, solution)
+        if ev.feasible and ev.total_latency < self.incumbent_cost - IMPROVEMENT:
+            self.incumbent = ev.solution
+            self.incumbent_cost = ev.total_latency
+            self.say("bp: incumbent %.4f at %.2f s", self.incumbent_cost, self.elapsed())
+            self._record()
+            return True
+        return False
+
+    def master_cost(self, solution: Solution) -> float:
+        """Cost of ``solution`` as the master prices its columns (``inf`` if a route is infeasible)."""
+        costs = [self.master.route_cost(tuple(r)) for r in solution.routes if r]
+        return math.inf if None in costs else float(sum(c for c in costs if c is not None))
+
+    def elapsed(self) -> float:
+        """Seconds since the search started."""
+        return time.perf_counter() - self.t0
+
+    def _record(self) -> None:
+        self.history.append((self.elapsed(), min(self.lower, self.incumbent_cost), self.incumbent_cost))
+
+    def _raise_lower(self, bound: float) -> None:
+        bound = min(bound, self.unproven_bound)
+        if bound > self.lower:
+            self.lower = bound
+            self._record()
+
+    def prunes(self, bound: float) -> bool:
+        """True when a node of this bound cannot improve the incumbent beyond the gap."""
+        if not math.isfinite(self.incumbent_cost):
+            # every plan costs at most Σ u_i (each start within its window, up to the tolerance)
+            slack = (self.data.num_customers + 1) * TOLERANCE
+            return bound > float(np.sum(self.data.due[1:])) + slack
+        return bound >= self.incumbent_cost - max(self.params.gap * abs(self.incumbent_cost), ABSOLUTE_GAP)
+
+    # ------------------------------------------------------------------ column generation
+    def column_generation(self, node: _Node) -> _NodeOutcome:
+        """Solve ``node``'s LP by column generation (heuristic pricing first, then exact)."""
+        m = self.master
+        allowed = m.set_node(node.forbidden, node.count_lo, node.count_hi)
+        bound = node.bound
+        k_node = min(node.count_hi, m.K)
+        while True:
+            if time.perf_counter() >= self.deadline:
+                return _NodeOutcome(bound, False)
+            ok, value, primal, duals = m.solve_lp()
+            if not ok:
+                # with the artificial columns the master is always feasible; treat as a failure
+                log.warning("bp: restricted master LP not solved to optimality (%s)", m.h.getModelStatus())
+                return _NodeOutcome(bound, False)
+            quick = m.price(duals, allowed, False, self.deadline)
+            if quick.routes and m.add_routes(quick.routes, quick.latencies):
+                continue
+            exact = m.price(duals, allowed, True, self.deadline)
+            if exact.status == STATUS_COMPLETE:
+                bound = max(bound, value + k_node * min(0.0, exact.min_reduced_cost))
+                if self.prunes(bound):
+                    return _NodeOutcome(bound, False)
+            if exact.routes and m.add_routes(exact.routes, exact.latencies):
+                continue
+            n = m.n
+            art = float(np.sum(primal[:n]))
+            if exact.status != STATUS_COMPLETE:
+                if time.perf_counter() >= self.deadline:
+                    return _NodeOutcome(bound, False)
+                log.warning("bp: pricing stopped at %d labels; node bound not proven", self.params.max_labels)
+                return _NodeOutcome(bound, True, primal[n:], art, exact=False)
+            return _NodeOutcome(bound, True, primal[n:], art)
+
+    # ------------------------------------------------------------------ heuristics
+    def mip_heuristic(self, seconds: float) -> None:
+        """Solve the master as a MIP over the generated columns; offer its plan."""
+        seconds = min(seconds, self.deadline - time.perf_counter())
+        if seconds <= 0.05 or not self.master.routes:
+            return
+        routes = self.master.solve_as_mip(seconds, self.params.gap)
+        if routes is not None:
+            self.offer(Solution(routes))
+
+    # ------------------------------------------------------------------ branching
+    def branch(self, node: _Node, values: np.ndarray) -> list[_Node] | None:
+        """Children of ``node``, or ``None`` when its LP solution is integral.
+
+        First on the number of routes when fractional, then on the arc flow closest to ½
+        (the best of ``strong_branching`` candidates by their children's LP gains).
+        """
+        m = self.master
+        count = float(values.sum())
+        if abs(count - round(count)) > INTEGRALITY_TOL:
+            return [node.child(hi=math.floor(count)), node.child(lo=math.ceil(count))]
+        flows = m.arc_flows(values)
+        frac = np.abs(flows - np.round(flows))
+        if frac.max() <= INTEGRALITY_TOL:
+            return None
+        score = np.where(frac > INTEGRALITY_TOL, np.abs(flows - 0.5), np.inf).ravel()
+        width = max(1, self.params.strong_branching)
+        order = np.argsort(score, kind="stable")[:width]
+        candidates = [divmod(int(a), m.n + 1) for a in order if math.isfinite(score[a])]
+        best: list[_Node] | None = None
+        best_score = -math.inf
+        for i, j in candidates:
+            children = self._arc_children(node, i, j)
+            if len(candidates) == 1 or time.perf_counter() >= self.deadline:
+                return children
+            gains = [max(self._estimate(child) - node.bound, _MIN_GAIN) for child in children]
+            value_score = min(gains[0], _MAX_GAIN) * min(gains[1], _MAX_GAIN)
+            if value_score > best_score:
+                best, best_score = children, value_score
+        assert best is not None
+        return best
+
+    def _estimate(self, child: _Node) -> float:
+        """Restricted-master LP value of ``child`` (no pricing): an estimate, not a bound."""
+        m = self.master
+        m.set_node(child.forbidden, child.count_lo, child.count_hi)
+        if self.params.strong_branching_iterations > 0:
+            return m.estimate_lp(self.params.strong_branching_iterations)
+        ok, value, _, _ = m.solve_lp()
+        return value if ok else math.inf
+
+    def _arc_children(self, node: _Node, i: int, j: int) -> list[_Node]:
+        """Forbid arc ``i → j``; force it (forbid every other arc out of ``i`` and into ``j``)."""
+        n1 = self.master.n + 1
+        force = set(node.forbidden)
+        if i != 0:
+            force.update((i, k) for k in range(n1) if k != j and k != i)
+        if j != 0:
+            force.update((k, j) for k in range(n1) if k != i and k != j)
+        return [node.child(forbidden=node.forbidden | {(i, j)}), node.child(forbidden=frozenset(force))]
+
+    def integral_solution(self, values: np.ndarray) -> Solution:
+        """The plan of an integral LP solution (every chosen column is a route)."""
+        m = self.master
+        return Solution([m.routes[c] for c in np.flatnonzero(values > 0.5)])
+
+    # ------------------------------------------------------------------ search
+    def run(self) -> tuple[SearchStatus, float]:
+        """Search; returns (status, global bound)."""
+        counter = itertools.count()
+        heap: list[_Node] = [_Node(-math.inf, next(counter), frozenset(), 0, self.master.K)]
+        completed = True
+        last_progress = time.perf_counter()
+        while heap:
+            if self.prunes(heap[0].bound):
+                heap.clear()
+                break
+            if time.perf_counter() >= self.deadline:
+                completed = False
+                break
+            node = heapq.heappop(heap)
+            if self.prunes(node.bound):
+                continue
+            self._raise_lower(node.bound)
+            self.nodes += 1
+            if time.perf_counter() - last_progress >= _PROGRESS_EVERY:
+                last_progress = time.perf_counter()
+                self.say(
+                    "bp: %d nodes, %d open, bound %.4f, incumbent %.4f, %.1f s",
+                    self.nodes,
+                    len(heap),
+                    self.lower,
+                    self.incumbent_cost,
+                    self.elapsed(),
+                )
+            out = self.column_generation(node)
+            if self.nodes == 1 and (out.solved or math.isfinite(out.bound)):
+                self._root_solved(out.bound)
+            if not out.solved:
+                if self.prunes(out.bound):
+                    continue
+                # unfinished (time): keep the node open with its bound
+                heapq.heappush(heap, _Node(out.bound, node.ident, node.forbidden, node.count_lo, node.count_hi))
+                completed = False
+                break
+            for child in self._settle(node, out):
+                child.bound = out.bound
+                child.ident = next(counter)
+                heapq.heappush(heap, child)
+        return self._conclude(heap, completed)
+
+    def _root_solved(self, bound: float) -> None:
+        self.root_bound = bound
+        self.root_time = self.elapsed()
+        self.say("bp: root bound %.4f in %.2f s, %d columns", bound, self.root_time, len(self.master.routes))
+
+    def _settle(self, node: _Node, out: _NodeOutcome) -> list[_Node]:
+        """What a solved node leaves to explore: its children, or none (pruned or integral)."""
+        node.bound = out.bound
+        if self.prunes(out.bound):
+            return []
+        assert out.values is not None
+        children = self.branch(node, out.values) if out.values.size else None
+        if children is None:
+            if out.artificial > INTEGRALITY_TOL:
+                # artificial columns in an integral route solution: cost above any plan
+                return []
+            self._accept_integral(node, out)
+            return []
+        params = self.params
+        if params.mip_heuristic_time > 0 and (self.nodes == 1 or self.nodes % params.mip_heuristic_every == 0):
+            self.mip_heuristic(params.mip_heuristic_time)
+            if self.prunes(out.bound):
+                return []
+        return children
+
+    def _accept_integral(self, node: _Node, out: _NodeOutcome) -> None:
+        assert out.values is not None
+        plan = self.integral_solution(out.values)
+        ev = evaluate(self.data, plan)
+        if not ev.feasible:
+            raise EvaluationMismatchError(
+                f"bp: an integral master solution is not a feasible plan: {'; '.join(ev.reasons)}"
+            )
+        self.offer(plan)
+        if not out.exact:
+            # the LP was not proven optimal: the node is closed but its bound is the parent's
+            self.unproven_bound = min(self.unproven_bound, node.bound)
+
+    def _conclude(self, heap: list[_Node], completed: bool) -> tuple[SearchStatus, float]:
+        bound = min(nd.bound for nd in heap) if heap else self.incumbent_cost
+        bound = min(bound, self.incumbent_cost, self.unproven_bound)
+        if math.isfinite(bound) and bound > self.lower:
+            self.lower = bound
+            self._record()
+        # every closed node proven (``unproven_bound`` may be −inf: an unproven root)
+        if not heap and completed and self.unproven_bound == math.inf:
+            return ("optimal" if self.incumbent is not None else "infeasible"), bound
+        inc = self.incumbent_cost
+        if self.incumbent is not None and inc > 0 and (inc - bound) / abs(inc) <= self.params.gap:
+            return "optimal", bound
+        return ("feasible" if self.incumbent is not None else "no_solution"), bound

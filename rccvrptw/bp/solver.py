@@ -1,0 +1,159 @@
+"""The runner of ``method="bp"``: what it supports, one run, and :func:`solve_bp`."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from rccvrptw.bp.params import BpInfo, BpParams
+from rccvrptw.bp.search import BranchAndPrice
+from rccvrptw.errors import InputError
+from rccvrptw.evaluate import Solution, evaluate, verified
+from rccvrptw.methods import Context
+from rccvrptw.problem import ProblemData
+from rccvrptw.result import Result
+from rccvrptw.schedule import infeasibility_reasons
+from rccvrptw.uncertainty import Budget
+
+__all__ = ["run_bp", "solve_bp", "supports_bp"]
+
+
+def supports_bp(data: ProblemData) -> str | None:
+    """``None`` when branch-and-price applies to ``data``, else why not (a budget set)."""
+    if isinstance(data.uncertainty, Budget) and not data.is_nominal:
+        return (
+            f"method 'bp' (branch-and-price) supports nominal and box uncertainty, not the budget set "
+            f"{data.uncertainty.describe()}: its worst case is not one schedule per route; "
+            "use method='milp' (formulation='strong')"
+        )
+    return None
+
+
+def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
+    """Solve ``data`` by branch-and-price within ``ctx``'s deadline, from ``ctx.initial_solution``.
+
+    Returns
+    -------
+    Result
+        ``method="bp"``, the plan re-checked by the evaluator, ``bound`` the least bound of
+        the open nodes, :class:`~rccvrptw.bp.BpInfo` in ``info``.
+    """
+    reason = supports_bp(data)
+    if reason is not None:
+        raise InputError(reason)
+    t0 = time.perf_counter()
+    reasons = infeasibility_reasons(data)
+    if reasons:
+        return Result(
+            data=data,
+            status="infeasible",
+            method="bp",
+            solver="highs",
+            runtime_s=time.perf_counter() - t0,
+            message="; ".join(reasons),
+        )
+    start = ctx.initial_solution
+    search = BranchAndPrice(data, params, ctx.deadline, start, verbose=params.log or ctx.display)
+    status, bound = search.run()
+    runtime = time.perf_counter() - t0
+    info = _info(search, ctx, None if start is None else evaluate(data, start).total_latency)
+    limit = f" (time limit {ctx.time_limit:g} s)" if ctx.time_limit is not None else ""
+    if search.incumbent is None:
+        message = (
+            "branch-and-price proved that no plan meets every window and capacity"
+            if status == "infeasible"
+            else "stopped without finding a feasible plan" + limit
+        )
+        return Result(
+            data=data,
+            status=status,
+            method="bp",
+            solver="highs",
+            bound=None if status == "infeasible" or not math.isfinite(bound) else bound,
+            runtime_s=runtime,
+            message=message,
+            info=info,
+        )
+    ev = verified(data, search.incumbent, search.master_cost(search.incumbent), "branch-and-price")
+    objective = ev.total_latency
+    message = "" if status == "optimal" else ("time limit reached" + limit if ctx.time_limit is not None else "")
+    return Result(
+        data=data,
+        status=status,
+        method="bp",
+        solver="highs",
+        objective=objective,
+        bound=min(bound, objective) if math.isfinite(bound) else None,
+        runtime_s=runtime,
+        solution=ev.solution,
+        evaluation=ev,
+        message=message,
+        info=info,
+    )
+
+
+def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -> BpInfo:
+    m = search.master
+    return BpInfo(
+        nodes=search.nodes,
+        columns=len(m.routes),
+        root_bound=search.root_bound,
+        root_time_s=search.root_time,
+        bound_history=tuple(search.history),
+        lp_solves=m.lp_solves,
+        lp_time_s=m.lp_time,
+        pricing_calls=m.pricing_calls,
+        pricing_time_s=m.pricing_time,
+        labels=m.labels,
+        label_limit_hits=m.label_limit_hits,
+        arcs=int(m.base_allowed.sum()),
+        ng_size=m.ng_size,
+        warm_start=ctx.warm_start,
+        start_objective=start_objective,
+    )
+
+
+def solve_bp(
+    data: ProblemData,
+    params: BpParams | None = None,
+    *,
+    time_limit: float | None = None,
+    initial_solution: Solution | None = None,
+) -> Result:
+    """Solve ``data`` exactly by branch-and-price on the route-based set-partitioning model.
+
+    The direct entry point (tests, studies); :func:`rccvrptw.solve` with ``method="bp"``
+    adds warm starts and option checking.
+
+    Parameters
+    ----------
+    data
+        The instance: nominal or box uncertainty, any fleet, with or without ``return_to_depot``.
+    params
+        Branch-and-price options (default :class:`~rccvrptw.bp.BpParams`).
+    time_limit
+        Seconds (``None``: no limit).
+    initial_solution
+        A plan used as the first incumbent and as columns.
+
+    Raises
+    ------
+    InputError
+        For a budget of uncertainty (use ``method="milp"``) or an invalid time limit.
+
+    References
+    ----------
+    Desrochers, Desrosiers & Solomon (1992); Baldacci, Mingozzi & Roberti (2011).
+    """
+    if time_limit is not None and not (
+        isinstance(time_limit, int | float) and time_limit > 0 and math.isfinite(time_limit)
+    ):
+        raise InputError(f"time_limit: must be a positive number of seconds or None, got {time_limit!r}")
+    if params is not None and not isinstance(params, BpParams):
+        raise InputError(f"params: expected BpParams, got {type(params).__name__}")
+    ctx = Context.starting_now(
+        time_limit,
+        initial_solution=initial_solution,
+        warm_start="given" if initial_solution is not None else "none",
+    )
+    return run_bp(data, params or BpParams(), ctx)

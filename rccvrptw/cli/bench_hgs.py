@@ -1,0 +1,157 @@
+"""``rccvrptw bench hgs-vs-milp | solomon | large``: options of the HGS studies (:mod:`rccvrptw.bench.hgs`)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from rccvrptw.cli.arguments import comma_list, nonnegative_int, positive_float, positive_int
+from rccvrptw.cli.bench import add_output_arguments
+
+__all__ = ["register", "run_hgs_vs_milp", "run_large", "run_solomon"]
+
+
+def register(studies: Any) -> None:
+    """Add the ``hgs-vs-milp``, ``solomon`` and ``large`` studies to ``rccvrptw bench``."""
+    p = studies.add_parser(
+        "hgs-vs-milp",
+        help="HGS with several seeds against the proven optima of the exact studies",
+        description="Every instance of the exact studies (A: synthetic n=11, B: the paper's RC2, rc2: all 30), "
+        "reference optimum by enumeration (n<=8) or the MILP (only proven optima count), HGS with --seeds seeds.",
+    )
+    p.add_argument("--parts", type=comma_list(str, "--parts"), default=["B", "rc2", "A"], help="A,B,rc2 (default all)")
+    p.add_argument("--instances", type=comma_list(str, "--instances"), help="only these instance names")
+    p.add_argument("--epsilons", type=comma_list(float, "--epsilons"), default=[0.0, 5.0], help="default 0,5")
+    p.add_argument("--seeds", type=positive_int, default=5, help="HGS seeds per instance (default 5)")
+    p.add_argument("--paper-seeds", type=positive_int, default=10, help="instances per K and regime in A (default 10)")
+    p.add_argument("--time-limit", type=positive_float, default=2.0, help="HGS seconds per run (default 2)")
+    p.add_argument(
+        "--no-improvement", type=positive_int, default=1000, help="HGS iterations without improvement (default 1000)"
+    )
+    p.add_argument("--milp-time-limit", type=positive_float, default=120.0, help="MILP seconds (default 120)")
+    p.add_argument("--optima", metavar="CSV", help="take proven optima from a bench paper/rc2 CSV instead")
+    p.add_argument("--data-dir", help="folder of the Potvin–Bengio rc_2*.txt files (default: the bundled copies)")
+    add_output_arguments(p, "results/bench_hgs_vs_milp.csv")
+    p.set_defaults(func=run_hgs_vs_milp)
+
+    q = studies.add_parser(
+        "solomon",
+        help="56 Solomon instances as cumulative VRPTW: HGS against OR-Tools",
+        description="Fleet = vehicles of the best-known VRPTW solution, eps=0, same time limit for both solvers.",
+    )
+    q.add_argument("--instances", type=comma_list(str, "--instances"), help="instance names (default all 56)")
+    q.add_argument(
+        "--data-dir",
+        help="folder of the Solomon files and vrptw_bks_distance_lkh3_x10.csv (default: the bundled copies)",
+    )
+    q.add_argument(
+        "--solvers", type=comma_list(str, "--solvers"), default=["hgs", "ortools"], help="default hgs,ortools"
+    )
+    q.add_argument(
+        "--time-limit", type=positive_float, default=60.0, help="seconds per instance and solver (default 60)"
+    )
+    q.add_argument("--seed", type=nonnegative_int, default=0, help="HGS seed (default 0)")
+    add_output_arguments(q, "results/bench_solomon.csv")
+    q.set_defaults(func=run_solomon)
+
+    r = studies.add_parser("large", help="a random 1000-customer instance: feasibility, iteration rate, peak memory")
+    r.add_argument("--customers", type=positive_int, default=1000, help="customers (default 1000)")
+    r.add_argument(
+        "--instance-seed", type=nonnegative_int, default=0, help="seed of the generated instance (default 0)"
+    )
+    r.add_argument("--seed", type=nonnegative_int, default=0, help="HGS seed (default 0)")
+    r.add_argument("--time-limit", type=positive_float, default=120.0, help="seconds (default 120)")
+    r.add_argument(
+        "--min-pop-size", type=positive_int, default=10, help="HGS μ (default 10; initial population μ, λ = 2μ)"
+    )
+    add_output_arguments(r, "results/bench_large.csv", quiet=False)
+    r.set_defaults(func=run_large)
+
+
+def _num(x: Any) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def run_hgs_vs_milp(args: argparse.Namespace) -> int:
+    """``rccvrptw bench hgs-vs-milp``."""
+    from rccvrptw.bench.hgs import MILP_COLUMNS, MILP_KEY, exact_cases, hgs_vs_milp, load_optima, summarize_hgs_vs_milp
+    from rccvrptw.bench.results import ResultsWriter
+
+    optima = load_optima(args.optima) if args.optima else {}
+    cases = exact_cases(args.parts, seeds_a=args.paper_seeds, directory=args.data_dir)
+    writer = ResultsWriter(args.output, MILP_COLUMNS, MILP_KEY, resume=args.resume)
+
+    def show(row: dict[str, Any]) -> None:
+        print(
+            f"{row['study']:4} {row['instance']:24} eps={row['epsilon']:<4g} seed={row['seed']} "
+            f"ref={row['reference']:.4f} hgs={_num(row['objective']):.4f} t_best={_num(row['time_to_best_s']):.3f}s",
+            flush=True,
+        )
+
+    hgs_vs_milp(
+        cases,
+        epsilons=args.epsilons,
+        seeds=args.seeds,
+        time_limit=args.time_limit,
+        max_no_improvement=args.no_improvement,
+        milp_time_limit=args.milp_time_limit,
+        optima=optima,
+        instances=args.instances,
+        writer=writer,
+        progress=None if args.quiet else show,
+    )
+    print(summarize_hgs_vs_milp(writer.rows()))
+    return 0
+
+
+def run_solomon(args: argparse.Namespace) -> int:
+    """``rccvrptw bench solomon``."""
+    from rccvrptw.bench.hgs import SOLOMON_COLUMNS, SOLOMON_KEY, solomon_cases, solomon_study, summarize_solomon
+    from rccvrptw.bench.results import ResultsWriter
+
+    cases = list(solomon_cases(args.instances, directory=args.data_dir))
+    writer = ResultsWriter(args.output, SOLOMON_COLUMNS, SOLOMON_KEY, resume=args.resume)
+
+    def show(row: dict[str, Any]) -> None:
+        print(
+            f"{row['instance']:6} {row['solver']:8} {row['status']:12} {_num(row['objective']):12.2f} "
+            f"{row['runtime_s']:7.1f}s",
+            flush=True,
+        )
+
+    solomon_study(
+        cases,
+        solvers=args.solvers,
+        time_limit=args.time_limit,
+        seed=args.seed,
+        writer=writer,
+        progress=None if args.quiet else show,
+    )
+    print(summarize_solomon(writer.rows()))
+    return 0
+
+
+def run_large(args: argparse.Namespace) -> int:
+    """``rccvrptw bench large``."""
+    from rccvrptw.bench.hgs import LARGE_COLUMNS, LARGE_KEY, large_study
+    from rccvrptw.bench.results import ResultsWriter, records
+
+    writer = ResultsWriter(args.output, LARGE_COLUMNS, LARGE_KEY, resume=args.resume)
+    table = large_study(
+        customers=args.customers,
+        instance_seed=args.instance_seed,
+        seed=args.seed,
+        time_limit=args.time_limit,
+        min_pop_size=args.min_pop_size,
+        writer=writer,
+    )
+    if table.empty:
+        print("already done")
+        return 0
+    row = records(table)[0]
+    print(", ".join(f"{k}={row[k]}" for k in LARGE_COLUMNS))
+    return 0 if row["status"] == "feasible" else 1

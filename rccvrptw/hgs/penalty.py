@@ -1,0 +1,130 @@
+"""Penalty weights of the relaxed search: the cost evaluator and the manager that adapts it.
+
+Infeasible plans are searched too, at a penalised cost ``latency + time_warp · warp +
+capacity · excess`` (Vidal et al. 2013). The :class:`PenaltyManager` owns the two weights:
+it hands out a :class:`CostEvaluator` and moves the weights towards a target share of
+feasible local-search outputs (as PyVRP's ``PenaltyManager``).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from rccvrptw.hgs.params import PenaltyParams
+
+if TYPE_CHECKING:
+    from rccvrptw.hgs.instance import SearchInstance
+    from rccvrptw.hgs.population import Individual
+
+__all__ = ["MAX_PENALTY", "MIN_PENALTY", "CostEvaluator", "PenaltyManager"]
+
+#: Bounds of the adapted penalty weights.
+MIN_PENALTY = 0.1
+MAX_PENALTY = 1e9
+
+#: Feasibility of the last this many local-search outputs decides the next update.
+_WINDOW = 100
+
+#: The share may deviate this much from the target before a weight moves.
+_DEAD_BAND = 0.05
+
+
+class CostEvaluator(NamedTuple):
+    """Weights per unit of time warp and of capacity excess.
+
+    A ``NamedTuple`` of two floats, passed as it is to the compiled kernels.
+    """
+
+    time_warp: float
+    capacity: float
+
+    def penalised_cost(self, latency: float, warp: float, excess: float) -> float:
+        """``latency + time_warp · warp + capacity · excess``."""
+        return latency + self.time_warp * warp + self.capacity * excess
+
+    def cost(self, individual: Individual) -> float:
+        """Penalised cost of ``individual`` (its latency when feasible)."""
+        return self.penalised_cost(individual.latency, individual.warp, individual.excess)
+
+    def boosted(self, factor: float) -> CostEvaluator:
+        """Both weights multiplied by ``factor`` (the repair of an infeasible offspring)."""
+        return CostEvaluator(self.time_warp * factor, self.capacity * factor)
+
+
+def initial_penalties(inst: SearchInstance, params: PenaltyParams) -> CostEvaluator:
+    """Starting weights: given ones, else derived from the instance.
+
+    One unit of time warp can save up to one unit of latency per later customer, so its
+    weight starts at ``n``; a unit of excess is priced like a route's worth of travel per
+    unit of the largest demand.
+    """
+    n, k = inst.num_customers, inst.num_slots
+    tab = inst.tab
+    scale = float(tab.deviated.max()) if tab.deviated.size else 1.0
+    time_warp = params.initial_time_warp if params.initial_time_warp is not None else float(max(1, n))
+    per_route = max(1.0, n / k)
+    largest_demand = max(float(tab.demand[1:].max()), 1e-9)
+    auto = max(MIN_PENALTY, min(1e6, per_route * max(scale, 1.0) / largest_demand))
+    capacity = params.initial_capacity if params.initial_capacity is not None else auto
+    return CostEvaluator(float(time_warp), float(capacity))
+
+
+class PenaltyManager:
+    """Adapts the penalty weights towards ``target_feasible`` feasible local-search outputs.
+
+    Every ``update_frequency`` registrations, each weight is multiplied by
+    ``penalty_increase`` when the feasible share of its constraint (over the last 100
+    outputs) is below the target by more than 5 points, by ``penalty_decrease`` when above.
+    """
+
+    def __init__(self, params: PenaltyParams, initial: CostEvaluator) -> None:
+        self.params = params
+        self._weights = CostEvaluator(float(initial.time_warp), float(initial.capacity))
+        self._time_ok: deque[bool] = deque(maxlen=_WINDOW)
+        self._capacity_ok: deque[bool] = deque(maxlen=_WINDOW)
+        self._registered = 0
+
+    @classmethod
+    def for_instance(cls, inst: SearchInstance, params: PenaltyParams) -> PenaltyManager:
+        """A manager starting from :func:`initial_penalties`."""
+        return cls(params, initial_penalties(inst, params))
+
+    def cost_evaluator(self) -> CostEvaluator:
+        """The current weights."""
+        return self._weights
+
+    def booster_cost_evaluator(self) -> CostEvaluator:
+        """The current weights times ``repair_booster``."""
+        return self._weights.boosted(self.params.repair_booster)
+
+    @property
+    def feasible_share(self) -> float:
+        """Share of the recent local-search outputs that were feasible (nan before any)."""
+        if not self._time_ok:
+            return float("nan")
+        return float(np.mean([a and b for a, b in zip(self._time_ok, self._capacity_ok)]))
+
+    def register(self, individual: Individual) -> bool:
+        """Record one local-search output; True when the weights were just updated."""
+        self._time_ok.append(individual.time_feasible)
+        self._capacity_ok.append(individual.capacity_feasible)
+        self._registered += 1
+        if self._registered % self.params.update_frequency:
+            return False
+        self._weights = CostEvaluator(
+            self._adapted(self._weights.time_warp, self._time_ok),
+            self._adapted(self._weights.capacity, self._capacity_ok),
+        )
+        return True
+
+    def _adapted(self, weight: float, recent: deque[bool]) -> float:
+        share = float(np.mean(recent))
+        target = self.params.target_feasible
+        if share < target - _DEAD_BAND:
+            return min(MAX_PENALTY, weight * self.params.penalty_increase)
+        if share > target + _DEAD_BAND:
+            return max(MIN_PENALTY, weight * self.params.penalty_decrease)
+        return weight

@@ -1,0 +1,97 @@
+"""The search seam of the genetic algorithm and the operators that make individuals.
+
+A *search method* improves one individual under given penalty weights
+(``search(individual, cost_evaluator) -> individual``, :class:`SearchMethod`); the default is
+:class:`LocalSearch`, the compiled granular local search. :class:`Split` cuts a giant tour
+into routes, :func:`constructed` builds a seed by the nearest-feasible construction.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rccvrptw.hgs import kernels
+from rccvrptw.hgs.construction import nearest_feasible_routes
+from rccvrptw.hgs.instance import SearchInstance, route_state, workspace
+from rccvrptw.hgs.penalty import CostEvaluator
+from rccvrptw.hgs.population import Individual
+
+__all__ = ["LocalSearch", "SearchMethod", "Split", "constructed", "individual"]
+
+IntArray = NDArray[np.int64]
+
+
+class SearchMethod(Protocol):
+    """Improves an individual under the given penalty weights; returns a new individual."""
+
+    def __call__(self, individual: Individual, cost_evaluator: CostEvaluator) -> Individual: ...
+
+
+def individual(inst: SearchInstance, tour: IntArray, rlen: IntArray, cost_evaluator: CostEvaluator) -> Individual:
+    """The individual of ``tour`` cut into routes of lengths ``rlen`` (scheduled from scratch)."""
+    lat, warp, exc, _ = kernels.plan_totals(inst, tour, rlen, cost_evaluator)
+    return Individual(tour, rlen, float(lat), float(warp), float(exc))
+
+
+class LocalSearch:
+    """The compiled granular local search (``kernels.local_search``) as a :class:`SearchMethod`.
+
+    Customers are visited in a random order drawn from ``rng``. Counts its calls, the move
+    evaluations and the time spent.
+    """
+
+    def __init__(self, inst: SearchInstance, rng: np.random.Generator, swap_star: bool = True) -> None:
+        self.inst = inst
+        self.rng = rng
+        self.swap_star = bool(swap_star)
+        self._state = route_state(inst)
+        self._work = workspace(inst)
+        self.calls = 0
+        self.move_evaluations = 0
+        self.time_s = 0.0
+
+    def __call__(self, individual: Individual, cost_evaluator: CostEvaluator) -> Individual:
+        tour = individual.tour.copy()
+        rlen = individual.rlen.copy()
+        order = self.rng.permutation(np.arange(1, self.inst.num_customers + 1, dtype=np.int64))
+        t0 = time.perf_counter()
+        lat, warp, exc, _ = kernels.local_search(
+            self.inst, self._state, self._work, tour, rlen, order, cost_evaluator, self.swap_star
+        )
+        self.time_s += time.perf_counter() - t0
+        self.move_evaluations += int(self._work.counters[1])
+        self.calls += 1
+        return Individual(tour, rlen, float(lat), float(warp), float(exc))
+
+
+class Split:
+    """Optimal cut of a giant tour into at most ``K`` routes for the penalised cost.
+
+    Routes are tried while their load is at most ``load_factor`` times the largest capacity;
+    when that leaves no way to cut the tour, the limit is lifted.
+    """
+
+    def __init__(self, inst: SearchInstance, load_factor: float) -> None:
+        self.inst = inst
+        self.load_factor = float(load_factor)
+
+    def __call__(self, tour: IntArray, cost_evaluator: CostEvaluator) -> Individual:
+        inst = self.inst
+        rlen = np.zeros(inst.num_slots, dtype=np.int64)
+        cost = kernels.split(inst, tour, cost_evaluator, self.load_factor, rlen)
+        if not math.isfinite(cost):
+            kernels.split(inst, tour, cost_evaluator, float(inst.num_customers + 1) * 1e12, rlen)
+        return individual(inst, tour, rlen, cost_evaluator)
+
+
+def constructed(inst: SearchInstance, noise: NDArray[np.float64], cost_evaluator: CostEvaluator) -> Individual:
+    """A plan of the nearest-feasible construction, ties broken by ``noise`` (one value per node)."""
+    tour = np.zeros(inst.num_customers, dtype=np.int64)
+    rlen = np.zeros(inst.num_slots, dtype=np.int64)
+    nearest_feasible_routes(inst, noise, tour, rlen)
+    return individual(inst, tour, rlen, cost_evaluator)
