@@ -121,7 +121,7 @@ class Method:
                 f"option(s) {', '.join(repr(u) for u in unknown)} do not apply to method {self.name!r} "
                 f"(its options: {shown})"
             )
-        base = params if params is not None else self.params()
+        base: Any = params if params is not None else self.params()
         return dataclasses.replace(base, **options) if options else base
 
 

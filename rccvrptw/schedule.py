@@ -152,13 +152,24 @@ def _build(data: ProblemData, view: View) -> Tables:
     else:
         # Layers beyond the longest route (n + 1 arcs) repeat the top one exactly.
         base, deviated, layers, absorbing = nominal, worst, min(int(data.budget), n + 1), False
-    arrays = [
-        np.ascontiguousarray(a, dtype=np.float64)
-        for a in (base, deviated, data.ready, data.due, data.service_time, data.demand)
-    ]
-    for a in arrays:
-        a.setflags(write=False)
-    return Tables(*arrays, layers, absorbing, bool(data.return_to_depot), float(data.due[0]))
+
+    def frozen(a: FloatArray) -> FloatArray:
+        out = np.ascontiguousarray(a, dtype=np.float64)
+        out.setflags(write=False)
+        return out
+
+    return Tables(
+        base=frozen(base),
+        deviated=frozen(deviated),
+        ready=frozen(data.ready),
+        due=frozen(data.due),
+        service=frozen(data.service_time),
+        demand=frozen(data.demand),
+        layers=layers,
+        absorbing=absorbing,
+        return_to_depot=bool(data.return_to_depot),
+        horizon=float(data.due[0]),
+    )
 
 
 # ---------------------------------------------------------------------- one arc

@@ -25,6 +25,7 @@ __all__ = [
     "AUTO_EXACT_LIMIT",
     "AUTO_HEURISTIC_TIME_LIMIT",
     "HGS_WARM_START_FROM",
+    "HGS_WARM_START_SECONDS",
     "WARM_STARTS",
     "choose_method",
     "solve",
@@ -39,6 +40,9 @@ AUTO_HEURISTIC_TIME_LIMIT = 60.0
 #: From this many customers on, ``warm_start="auto"`` starts exact methods from HGS, not from
 #: the insertion heuristic (which is then often several percent above the optimum).
 HGS_WARM_START_FROM = 40
+
+#: Seconds of an HGS warm start (at most a fifth of the time limit).
+HGS_WARM_START_SECONDS = 10.0
 
 #: Named sources of an initial plan (besides ``None`` and a :class:`Solution`).
 WARM_STARTS = ("auto", "construct", "hgs", "none")
@@ -209,7 +213,7 @@ def _initial_plan(
         budget = 2.0 if time_limit is None else max(0.05, min(2.0, 0.1 * time_limit))
         return construct(data, time_limit=budget), "construct"
     hgs = get_method("hgs")
-    limit = 5.0 if time_limit is None else max(0.1, min(5.0, 0.1 * time_limit))
+    limit = HGS_WARM_START_SECONDS if time_limit is None else max(0.1, min(HGS_WARM_START_SECONDS, 0.2 * time_limit))
     res = hgs.run(data, hgs.make_params(seed=0), Context.starting_now(limit))
-    plan = res.solution if res.solution is not None and res.is_feasible() else None
-    return plan, "hgs"
+    found = res.solution if res.solution is not None and res.is_feasible() else None
+    return found, "hgs"

@@ -281,6 +281,10 @@ def _describe_deviation(epsilon: float | FloatArray | None, rho: float | None) -
         return f"ε={rho:g}·d̄"
     if isinstance(epsilon, float):
         return f"ε={epsilon:g}"
+    if epsilon is not None:
+        off = np.asarray(epsilon)[~np.eye(np.asarray(epsilon).shape[0], dtype=bool)]
+        if off.size and np.all(off == off[0]):
+            return f"ε={float(off[0]):g}"  # a constant matrix reads as its value
     return "ε=matrix"
 
 

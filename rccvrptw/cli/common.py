@@ -9,6 +9,7 @@ from rccvrptw.cli.arguments import nonnegative_float, nonnegative_int, positive_
 from rccvrptw.errors import InputError
 from rccvrptw.io import FORMATS, detect_format, read_instance
 from rccvrptw.problem import ProblemData
+from rccvrptw.uncertainty import UncertaintySet
 
 __all__ = [
     "add_instance_arguments",
@@ -18,7 +19,7 @@ __all__ = [
     "nonnegative_int",
     "positive_float",
     "positive_int",
-    "uncertainty_fields",
+    "uncertainty_option",
 ]
 
 
@@ -67,26 +68,28 @@ def add_uncertainty_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def uncertainty_fields(args: argparse.Namespace, data: ProblemData) -> dict[str, Any]:
-    """The ``ProblemData`` fields given by the uncertainty options."""
-    from rccvrptw.uncertainty import Box, Budget, read_epsilon_matrix
+def uncertainty_option(args: argparse.Namespace) -> tuple[str, UncertaintySet]:
+    """The uncertainty set given by the options, and the option that gave it (for messages).
 
-    deviation: dict[str, Any]
+    ``--epsilon 0`` without ``--budget`` (the default), or ``--budget 0``, is the nominal set.
+    """
+    from rccvrptw.uncertainty import Box, Budget, from_fields, read_epsilon_matrix
+
     matrix_file = getattr(args, "epsilon_matrix", None)
     rho = getattr(args, "relative_epsilon", None)
+    deviation: dict[str, Any]
     if matrix_file is not None:
         option = "--epsilon-matrix"
         matrix, nodes = read_epsilon_matrix(matrix_file)
         deviation = {"epsilon": matrix, "nodes": nodes}
     elif rho is not None:
-        option = "--relative-epsilon"
-        deviation = {"rho": rho}
+        option, deviation = "--relative-epsilon", {"rho": rho}
     else:
-        option = "--epsilon"
-        deviation = {"epsilon": args.epsilon}
+        option, deviation = "--epsilon", {}
     try:
-        uset = Box(**deviation) if args.budget is None else Budget(args.budget, **deviation)
-        return uset.fields(data)
+        if not deviation:
+            return option, from_fields(args.epsilon, args.budget)
+        return option, Box(**deviation) if args.budget is None else Budget(args.budget, **deviation)
     except InputError as exc:
         raise InputError(f"{option}: {exc}") from exc
 
@@ -106,7 +109,9 @@ def load_instance(args: argparse.Namespace) -> ProblemData:
             raise InputError("--round applies to Solomon files only")
         extra.update(decimals=args.round_decimals, rounding="round")
     data = read_instance(args.instance, args.format, vehicles=args.vehicles, capacity=args.capacity, **extra)
-    fields = uncertainty_fields(args, data)
-    if args.return_to_depot:
-        fields["return_to_depot"] = True
-    return data.replace(**fields)
+    option, uset = uncertainty_option(args)
+    try:
+        data = data.replace(uncertainty=uset)
+    except InputError as exc:
+        raise InputError(f"{option}: {exc}") from exc
+    return data.replace(return_to_depot=True) if args.return_to_depot else data

@@ -80,7 +80,7 @@ def plan_totals(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _any_finite(f, i, kmax):  # type: ignore[no-untyped-def]
-    for k in range(kmax + 1):
+    for k in range(kmax + 1):  # noqa: SIM110 -- a plain loop compiles to the early exit
         if f[k, i] < np.inf:
             return True
     return False
@@ -211,7 +211,7 @@ def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _same_layers(buf, stored):  # type: ignore[no-untyped-def]
-    for g in range(buf.shape[0]):
+    for g in range(buf.shape[0]):  # noqa: SIM110 -- a plain loop compiles to the early exit
         if buf[g] != stored[g]:
             return False
     return True

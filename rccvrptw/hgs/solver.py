@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -208,7 +209,9 @@ def _callback(
     return progress
 
 
-def _from_solution(data: ProblemData, inst: SearchInstance, solution: Solution, penalties: PenaltyManager) -> Individual:
+def _from_solution(
+    data: ProblemData, inst: SearchInstance, solution: Solution, penalties: PenaltyManager
+) -> Individual:
     """The individual of a given plan (routes matched to vehicle slots by load)."""
     routes = [list(r) for r in solution.routes]
     if sorted(c for r in routes for c in r) != list(data.customers):
@@ -230,21 +233,25 @@ def _from_solution(data: ProblemData, inst: SearchInstance, solution: Solution, 
 
 def _result(data: ProblemData, outcome: RunResult, info: HgsInfo) -> Result:
     """The best plan the evaluator accepts (re-checked through :func:`rccvrptw.evaluate.verified`)."""
+    none_found = Result(
+        data=data,
+        status="no_solution",
+        method="hgs",
+        runtime_s=outcome.runtime_s,
+        message=f"no feasible solution found in {info.iterations} iterations",
+        statistics=outcome.statistics,
+        info=info,
+    )
     best = outcome.best
-    candidates = ([best] if best is not None else []) + [m for m in outcome.feasible if m is not best]
-    common = {"data": data, "method": "hgs", "runtime_s": outcome.runtime_s, "statistics": outcome.statistics}
-    for cand in candidates:
+    for cand in ([best] if best is not None else []) + [m for m in outcome.feasible if m is not best]:
         ev = verified(data, Solution(cand.routes()), cand.latency, "hgs", feasible=False)
         if ev.feasible:
-            return Result(
+            return dataclasses.replace(
+                none_found,
                 status="feasible",
                 objective=ev.total_latency,
                 solution=ev.solution,
                 evaluation=ev,
                 message=f"stopping criterion met after {info.iterations} iterations",
-                info=info,
-                **common,
             )
-    return Result(
-        status="no_solution", message=f"no feasible solution found in {info.iterations} iterations", info=info, **common
-    )
+    return none_found

@@ -30,7 +30,7 @@ def test_ortools_plan_passes_the_evaluator(line3: ProblemData) -> None:
     """OR-Tools' plan on a tiny instance is feasible and scored by the evaluator."""
     pytest.importorskip("ortools")
     res = bench.solve_ortools(line3, 1.0)
-    assert res.status == "feasible"
+    assert res.status == "feasible" and res.solution is not None
     assert res.objective == pytest.approx(evaluate(line3, res.solution).total_latency)
 
 

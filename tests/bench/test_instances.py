@@ -1,4 +1,4 @@
-"""Bundled benchmark instances: package data, identical to ``benchmarks/``, read without the checkout."""
+"""Bundled benchmark instances: package data, the one copy ``benchmarks/`` links to, read without the checkout."""
 
 from __future__ import annotations
 
@@ -23,14 +23,14 @@ ORIGINALS = {RC2_FOLDER: BENCHMARKS / "solomon_rc2" / "potvin_bengio", SOLOMON_F
 
 
 @pytest.mark.parametrize("folder", [RC2_FOLDER, SOLOMON_FOLDER])
-def test_bundled_copies_match_the_benchmarks_folder(folder: str) -> None:
-    """Every bundled file is byte-identical to its original, and every original is bundled."""
+def test_benchmarks_folder_is_the_bundled_copy(folder: str) -> None:
+    """The checkout's benchmarks/ folders are links to the package data: one copy of each file."""
     original = ORIGINALS[folder]
-    if not original.is_dir():
+    if not original.exists():
         pytest.skip("needs the source checkout's benchmarks/")
-    copies = {f.name: f.read_bytes() for f in bundled(folder).iterdir() if f.is_file()}
-    originals = {f.name: f.read_bytes() for f in original.iterdir() if f.suffix in (".txt", ".csv")}
-    assert copies == originals
+    assert original.is_symlink()
+    assert original.resolve() == Path(str(bundled(folder))).resolve()
+    assert len([f for f in original.iterdir() if f.suffix in (".txt", ".csv")]) >= 30
 
 
 def test_bundled_instances_read_like_the_files() -> None:

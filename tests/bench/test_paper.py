@@ -26,6 +26,7 @@ from rccvrptw.bench.results import ResultsWriter, read_rows
 from rccvrptw.cli import main
 
 REPO = Path(__file__).resolve().parents[2]
+SUMMARY_COLUMNS = ["proved", "runs", "median_s", "max_s"]
 
 
 def test_paper_capacity_rule() -> None:
@@ -120,8 +121,9 @@ def test_summary_tables_are_groupby_frames() -> None:
                  gap=0.0, runtime_s=0.1),
         ]
     )  # fmt: skip
-    table = summary_table(rows)
-    seed = table.loc[("A", "tight", "seed", 0.0, 2)]
+    table = summary_table(rows).reset_index()
+    assert list(table.columns) == ["study", "regime", "formulation", "epsilon", "vehicles", *SUMMARY_COLUMNS]
+    seed = table[table["formulation"] == "seed"].iloc[0]
     assert (seed["proved"], seed["runs"], seed["median_s"], seed["max_s"]) == (1, 2, 7.0, 10.0)
     ratio = speedups(rows)
     assert ratio.to_dict("records") == [{"study": "A", "formulation": "strong", "ratio": pytest.approx(70.0)}]

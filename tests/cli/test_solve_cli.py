@@ -58,6 +58,8 @@ def test_solve_and_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
             "6",
             "--capacity",
             "10",
+            "--method",
+            "milp",
             "--formulation",
             "seed",
             "--time-limit",
@@ -110,7 +112,15 @@ def test_infeasible_exits_1(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
         (["solve", "{good}"], "give vehicles and capacity"),
         (["solve", "{good}", "--vehicles", "1"], "give capacity"),
         (["solve", "{bad_row}", "--vehicles", "1", "--capacity", "5"], "line 3: matrix row 1 has 2 entries"),
-        (["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--solver", "nosuch"], "solver 'nosuch'"),
+        (
+            ["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--method", "milp", "--solver", "nosuch"],
+            "solver 'nosuch'",
+        ),
+        (
+            ["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--method", "hgs", "--gap", "0.1"],
+            "'gap' do not apply",
+        ),
+        (["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--formulation", "seed"], "need an explicit method"),
         (["solve", "{good}", "--vehicles", "1", "--capacity", "1"], "exceeds the fleet"),
         (
             ["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--method", "enumerate", "--round", "1"],
@@ -172,6 +182,8 @@ def test_console_script_runs() -> None:
             "6",
             "--capacity",
             "10",
+            "--method",
+            "milp",
             "--formulation",
             "seed",
             "--quiet",
@@ -183,3 +195,10 @@ def test_console_script_runs() -> None:
     assert proc.returncode == 0, proc.stderr
     status, objective = proc.stdout.split()
     assert status == "optimal" and math.isclose(float(objective), 245.0312, abs_tol=1e-3)
+
+
+def test_default_method_proves_with_branch_and_price(capsys: pytest.CaptureFixture[str]) -> None:
+    """With no method flags the CLI proves a paper instance (auto: branch-and-price)."""
+    assert main(["solve", RC2074, "--vehicles", "6", "--capacity", "10"]) == 0
+    text = capsys.readouterr().out
+    assert "method     bp" in text and "status     optimal" in text and "auto chose branch-and-price" in text

@@ -10,10 +10,13 @@ import pytest
 
 from rccvrptw import InputError
 from rccvrptw.hgs import (
+    CostEvaluator,
     Individual,
     MaxIterations,
     MaxRuntime,
     NoImprovement,
+    PenaltyManager,
+    PenaltyParams,
     Population,
     PopulationParams,
     SolveParams,
@@ -45,6 +48,8 @@ def test_max_runtime_and_combination() -> None:
     assert crit(math.inf)
     with pytest.raises(InputError, match="time_limit"):
         MaxRuntime(0)
+    assert MaxRuntime.until(time.perf_counter() - 1.0)(math.inf)
+    assert not MaxRuntime.until(time.perf_counter() + 60.0)(math.inf)
 
 
 def test_params_from_kwargs_and_toml(tmp_path) -> None:
@@ -84,9 +89,62 @@ def test_population_survivor_selection_keeps_the_best() -> None:
         perm = rng.permutation(np.arange(1, 7)).tolist()
         ind = _ind([perm[:3], perm[3:]], 6, float(100 - k))
         best = ind
-        pop.add(ind, 1.0, 1.0)
+        pop.add(ind, CostEvaluator(1.0, 1.0))
     assert len(pop.feasible) <= 5
     assert best in pop.feasible.members
-    pop.add(_ind([[1, 2, 3], [4, 5, 6]], 6, 5.0, warp=1.0), 1.0, 1.0)
+    pop.add(_ind([[1, 2, 3], [4, 5, 6]], 6, 5.0, warp=1.0), CostEvaluator(1.0, 1.0))
     assert len(pop.infeasible) == 1
     assert pop.select(rng) in pop.feasible.members + pop.infeasible.members
+
+
+def test_cost_evaluator() -> None:
+    """Penalised cost = latency + time_warp · warp + capacity · excess; boosting scales both weights."""
+    ce = CostEvaluator(2.0, 3.0)
+    ind = _ind([[1, 2], [3]], 3, 10.0, warp=0.5)
+    assert ce.cost(ind) == 10.0 + 2.0 * 0.5
+    assert ce.boosted(10.0) == CostEvaluator(20.0, 30.0)
+    assert CostEvaluator(2.0, 3.0).penalised_cost(1.0, 1.0, 1.0) == 6.0
+
+
+def test_penalty_manager_moves_towards_the_target() -> None:
+    """Too few feasible outputs raise the weights, too many lower them, every update_frequency registrations."""
+    params = PenaltyParams(target_feasible=0.5, update_frequency=4, penalty_increase=2.0, penalty_decrease=0.5)
+    pm = PenaltyManager(params, CostEvaluator(8.0, 8.0))
+    late = _ind([[1, 2], [3]], 3, 10.0, warp=1.0)
+    ok = _ind([[1, 2], [3]], 3, 10.0)
+    assert [pm.register(late) for _ in range(4)] == [False, False, False, True]
+    assert pm.cost_evaluator() == CostEvaluator(16.0, 4.0)  # time always violated, capacity never
+    assert pm.feasible_share == 0.0
+    for _ in range(8):
+        pm.register(ok)
+    # Time share 1/2 (dead band: kept), then 2/3 (lowered); capacity lowered twice.
+    assert pm.cost_evaluator() == CostEvaluator(8.0, 1.0)
+    assert pm.booster_cost_evaluator() == CostEvaluator(8.0, 1.0).boosted(params.repair_booster)
+
+
+def test_compile_is_announced_only_when_needed(monkeypatch, caplog) -> None:
+    """A compile logs one INFO line; loading from numba's cache (or a second call) logs nothing."""
+    from rccvrptw.hgs import solver
+
+    monkeypatch.setattr(solver, "_COMPILE_TIME", [])
+    monkeypatch.setattr(solver, "_cached", lambda dispatcher: False)
+    with caplog.at_level("INFO", logger="rccvrptw.hgs"):
+        assert solver.compile_kernels() > 0.0
+        assert solver.compile_kernels() == 0.0
+    assert [r.getMessage() for r in caplog.records if r.levelname == "INFO"] == [
+        "compiling the search kernels (first run only)"
+    ]
+    caplog.clear()
+    monkeypatch.setattr(solver, "_COMPILE_TIME", [])
+    monkeypatch.setattr(solver, "_cached", lambda dispatcher: True)
+    with caplog.at_level("INFO", logger="rccvrptw.hgs"):
+        solver.compile_kernels()
+    assert not [r for r in caplog.records if r.levelname == "INFO"]
+
+
+def test_numba_cache_probe_sees_the_kernels() -> None:
+    """After a compile the cache probe finds the kernels (so warm processes stay silent)."""
+    from rccvrptw.hgs import compile_kernels, kernels, solver
+
+    compile_kernels()
+    assert solver._cached(kernels.local_search)

@@ -193,12 +193,14 @@ def test_solve_params_and_toml(tmp_path, rc_207_4: ProblemData) -> None:
     f.write_text("[population]\nmin_pop_size = 8\n[neighbourhood]\nnum_neighbours = 4\n")
     toml = METHOD.run(rc_207_4, HgsParams.from_toml(f, max_iterations=20, seed=2), Context())
     costs = [r.current_cost for r in flat.statistics.records]
-    assert costs == [r.current_cost for r in given.statistics.records] == [r.current_cost for r in toml.statistics.records]
+    assert (
+        costs == [r.current_cost for r in given.statistics.records] == [r.current_cost for r in toml.statistics.records]
+    )
     with pytest.raises(InputError, match="not both"):
         HgsParams(min_pop_size=3, solve_params=SolveParams())
 
 
-def test_through_the_dispatcher_without_a_limit_uses_the_default_stop(line3: ProblemData) -> None:
+def test_no_criterion_uses_the_default_stop(line3: ProblemData) -> None:
     """With no criterion at all the search stops after DEFAULT_NO_IMPROVEMENT idle iterations."""
     from rccvrptw.hgs import DEFAULT_NO_IMPROVEMENT
 
