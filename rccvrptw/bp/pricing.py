@@ -30,6 +30,8 @@ and pricing strategies for the vehicle routing problem.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit, objmode
 
@@ -78,6 +80,20 @@ def ng_neighbourhoods(time: np.ndarray, size: int) -> np.ndarray:
         for k in members:
             out[j, k // 64] |= np.uint64(1) << np.uint64(k % 64)
     return out
+
+
+class _Labels(NamedTuple):
+    """Label storage, one row per label: the node, the label it extends (``-1``: the depot), the
+    departure, load, reduced cost, latency so far, whether it is undominated, and its ng memory."""
+
+    node: np.ndarray
+    parent: np.ndarray
+    leave: np.ndarray
+    load: np.ndarray
+    cost: np.ndarray
+    latency: np.ndarray
+    alive: np.ndarray
+    memory: np.ndarray
 
 
 @njit(cache=True)
@@ -132,65 +148,35 @@ def price_routes(  # type: ignore[no-untyped-def]
         ``use_sets``.
     """
     n = tab.base.shape[0] - 1
-    words = ng.shape[1]
-    cap0 = 1024
-    node = np.empty(cap0, dtype=np.int32)
-    parent = np.empty(cap0, dtype=np.int32)
-    leaves = np.empty(cap0, dtype=np.float64)
-    loads = np.empty(cap0, dtype=np.float64)
-    costs = np.empty(cap0, dtype=np.float64)
-    lats = np.empty(cap0, dtype=np.float64)
-    alive = np.empty(cap0, dtype=np.bool_)
-    mem = np.zeros((cap0, words), dtype=np.uint64)
+    labels = _new_labels(1024, ng.shape[1])
     count = 0
-    # per-node lists of live labels
-    bucket_cap = 64
-    buckets = np.empty((n + 1, bucket_cap), dtype=np.int32)
+    buckets = np.empty((n + 1, 64), dtype=np.int32)  # per-node lists of live labels
     bucket_len = np.zeros(n + 1, dtype=np.int64)
-    cand = np.empty(64, dtype=np.int32)
+    cand = np.empty(64, dtype=np.int32)  # closed routes of negative reduced cost (their last label)
     cand_rc = np.empty(64, dtype=np.float64)
     ncand = 0
     min_rc = np.inf
     status = STATUS_COMPLETE
-    new_mem = np.zeros(words, dtype=np.uint64)
-    one = np.uint64(1)
+    memory = np.zeros(ng.shape[1], dtype=np.uint64)
     # one-layer departure buffers of the schedule algebra
     leave_in = np.empty(1, dtype=np.float64)
     leave_out = np.empty(1, dtype=np.float64)
     depot_leave = np.empty(1, dtype=np.float64)
     depart(tab, depot_leave)
-
     k = -1  # the label being extended (-1: the depot)
     processed = 0
-    while k < count:
+    while k < count and status == STATUS_COMPLETE:
+        if k >= 0 and not labels.alive[k]:
+            k += 1
+            continue
         if k >= 0:
-            if not alive[k]:
-                k += 1
-                continue
             processed += 1
-            if processed % _TIME_CHECK == 0:
-                with objmode(now="float64"):
-                    now = _perf_counter()
-                if now > deadline:
-                    status = STATUS_TIME_LIMIT
-                    break
-            i = node[k]
-            leave0 = leaves[k]
-            load0 = loads[k]
-            cost0 = costs[k]
-            lat0 = lats[k]
-        else:
-            i = 0
-            leave0 = depot_leave[0]
-            load0 = 0.0
-            cost0 = 0.0
-            lat0 = 0.0
+            if processed % _TIME_CHECK == 0 and _now() > deadline:
+                status = STATUS_TIME_LIMIT
+                break
+        i, leave0, load0, cost0, lat0 = _label_state(labels, k, depot_leave)
         for j in range(1, n + 1):
-            if j == i or not allowed[i, j]:
-                continue
-            jw = j // 64
-            jb = one << np.uint64(j % 64)
-            if k >= 0 and (mem[k, jw] & jb):
+            if not _may_visit(allowed, labels.memory, k, i, j):
                 continue
             q = load0 + tab.demand[j]
             if q > capacity + TOLERANCE:
@@ -201,110 +187,195 @@ def price_routes(  # type: ignore[no-untyped-def]
                 continue
             leave = leave_out[0]
             c = cost0 + start - duals[j]
-            # memory of the new label
-            for w in range(words):
-                new_mem[w] = (mem[k, w] if k >= 0 else np.uint64(0)) & ng[j, w]
-            new_mem[jw] |= jb
-            # dominance against the live labels at j
-            dominated = False
-            m = bucket_len[j]
-            write = 0
-            for p in range(m):
-                b = buckets[j, p]
-                if not dominated:
-                    if leaves[b] <= leave and costs[b] <= c and loads[b] <= q:
-                        sub = True
-                        if use_sets:
-                            for w in range(words):
-                                if mem[b, w] & ~new_mem[w]:
-                                    sub = False
-                                    break
-                        if sub:
-                            dominated = True
-                    if not dominated and leave <= leaves[b] and c <= costs[b] and q <= loads[b]:
-                        sub = True
-                        if use_sets:
-                            for w in range(words):
-                                if new_mem[w] & ~mem[b, w]:
-                                    sub = False
-                                    break
-                        if sub:
-                            alive[b] = False
-                            continue
-                buckets[j, write] = b
-                write += 1
-            bucket_len[j] = write
-            if dominated:
+            _ng_memory(labels.memory, k, ng, j, memory)
+            if _dominated(labels, buckets, bucket_len, j, leave, c, q, memory, use_sets):
                 continue
             if count >= max_labels:
                 status = STATUS_LABEL_LIMIT
                 break
-            if count >= node.shape[0]:
-                size = node.shape[0] * 2
-                node = _grow(node, size)
-                parent = _grow(parent, size)
-                leaves = _grow(leaves, size)
-                loads = _grow(loads, size)
-                costs = _grow(costs, size)
-                lats = _grow(lats, size)
-                alive = _grow(alive, size)
-                mem2 = np.zeros((size, words), dtype=np.uint64)
-                mem2[:count] = mem[:count]
-                mem = mem2
-            lab = count
+            labels, buckets = _push_label(labels, count, buckets, bucket_len, j, k, leave, q, c, lat0 + start, memory)
             count += 1
-            node[lab] = j
-            parent[lab] = k
-            leaves[lab] = leave
-            loads[lab] = q
-            costs[lab] = c
-            lats[lab] = lat0 + start
-            alive[lab] = True
-            for w in range(words):
-                mem[lab, w] = new_mem[w]
-            if bucket_len[j] >= buckets.shape[1]:
-                nb = np.empty((n + 1, buckets.shape[1] * 2), dtype=np.int32)
-                for r in range(n + 1):
-                    for p in range(bucket_len[r]):
-                        nb[r, p] = buckets[r, p]
-                buckets = nb
-            buckets[j, bucket_len[j]] = lab
-            bucket_len[j] += 1
-            # closing the route at j
-            if not allowed[j, 0]:
+            closes, rc = _closing_cost(tab, allowed, leave_out, j, q, c, thresholds, penalties)
+            if not closes:
                 continue
-            if return_lateness(tab, leave_out, j) > TOLERANCE:
-                continue
-            rc = c
-            for t in range(thresholds.shape[0]):
-                if q > thresholds[t] + TOLERANCE:
-                    rc += penalties[t]
             if rc < min_rc:
                 min_rc = rc
             if rc < -NEGATIVE_REDUCED_COST:
-                if ncand >= cand.shape[0]:
-                    cand = _grow(cand, cand.shape[0] * 2)
-                    cand_rc = _grow(cand_rc, cand_rc.shape[0] * 2)
-                cand[ncand] = lab
-                cand_rc[ncand] = rc
-                ncand += 1
-        if status != STATUS_COMPLETE:
-            break
+                cand, cand_rc, ncand = _add_candidate(cand, cand_rc, ncand, count - 1, rc)
         k += 1
-    return _best_routes(node, parent, lats, cand[:ncand], cand_rc[:ncand], max_cols, status, min_rc, count)
+    return _best_routes(labels, cand[:ncand], cand_rc[:ncand], max_cols, status, min_rc, count)
 
 
 @njit(cache=True)
-def _best_routes(node, parent, lats, cand, cand_rc, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
+def _new_labels(size, words):  # type: ignore[no-untyped-def]
+    """Empty storage for ``size`` labels with memories of ``words`` 64-bit words."""
+    return _Labels(
+        np.empty(size, dtype=np.int32),
+        np.empty(size, dtype=np.int32),
+        np.empty(size, dtype=np.float64),
+        np.empty(size, dtype=np.float64),
+        np.empty(size, dtype=np.float64),
+        np.empty(size, dtype=np.float64),
+        np.empty(size, dtype=np.bool_),
+        np.zeros((size, words), dtype=np.uint64),
+    )
+
+
+@njit(cache=True)
+def _grow_labels(labels, count):  # type: ignore[no-untyped-def]
+    """The storage doubled, its first ``count`` labels kept."""
+    size = labels.node.shape[0] * 2
+    memory = np.zeros((size, labels.memory.shape[1]), dtype=np.uint64)
+    memory[:count] = labels.memory[:count]
+    return _Labels(
+        _grow(labels.node, size),
+        _grow(labels.parent, size),
+        _grow(labels.leave, size),
+        _grow(labels.load, size),
+        _grow(labels.cost, size),
+        _grow(labels.latency, size),
+        _grow(labels.alive, size),
+        memory,
+    )
+
+
+@njit(cache=True)
+def _grow_buckets(buckets, bucket_len):  # type: ignore[no-untyped-def]
+    """The per-node lists with room doubled, their live entries kept."""
+    out = np.empty((buckets.shape[0], buckets.shape[1] * 2), dtype=np.int32)
+    for r in range(buckets.shape[0]):
+        for p in range(bucket_len[r]):
+            out[r, p] = buckets[r, p]
+    return out
+
+
+@njit(cache=True)
+def _label_state(labels, k, depot_leave):  # type: ignore[no-untyped-def]
+    """``(node, leave, load, cost, latency)`` of label ``k`` (``-1``: the empty route at the depot)."""
+    if k < 0:
+        return 0, depot_leave[0], 0.0, 0.0, 0.0
+    return labels.node[k], labels.leave[k], labels.load[k], labels.cost[k], labels.latency[k]
+
+
+@njit(cache=True)
+def _may_visit(allowed, memory, k, i, j):  # type: ignore[no-untyped-def]
+    """Arc ``i → j`` is allowed and ``j`` is not in the memory of label ``k``."""
+    if j == i or not allowed[i, j]:
+        return False
+    return k < 0 or not (memory[k, j // 64] & (np.uint64(1) << np.uint64(j % 64)))
+
+
+@njit(cache=True)
+def _ng_memory(memory, k, ng, j, out):  # type: ignore[no-untyped-def]
+    """Write into ``out`` the memory after extending label ``k`` to ``j``: ``(M_k ∩ N(j)) ∪ {j}``."""
+    for w in range(out.shape[0]):
+        out[w] = (memory[k, w] if k >= 0 else np.uint64(0)) & ng[j, w]
+    out[j // 64] |= np.uint64(1) << np.uint64(j % 64)
+
+
+@njit(cache=True)
+def _row_within(rows, b, other):  # type: ignore[no-untyped-def]
+    """Bit set ``rows[b]`` is a subset of ``other``."""
+    for w in range(other.shape[0]):  # noqa: SIM110 -- a plain loop compiles to the early exit
+        if rows[b, w] & ~other[w]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _within_row(other, rows, b):  # type: ignore[no-untyped-def]
+    """Bit set ``other`` is a subset of ``rows[b]``."""
+    for w in range(other.shape[0]):  # noqa: SIM110 -- a plain loop compiles to the early exit
+        if other[w] & ~rows[b, w]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _covers(leave_a, cost_a, load_a, leave_b, cost_b, load_b):  # type: ignore[no-untyped-def]
+    """Resources ``a`` are no larger than resources ``b``."""
+    return leave_a <= leave_b and cost_a <= cost_b and load_a <= load_b
+
+
+@njit(cache=True)
+def _dominated(labels, buckets, bucket_len, j, leave, cost, load, memory, use_sets):  # type: ignore[no-untyped-def]
+    """Whether a live label at ``j`` dominates the new one; drops the labels at ``j`` it dominates.
+
+    Once the new label is found dominated, the remaining labels are kept unchecked.
+    """
+    leaves, costs, loads, memories = labels.leave, labels.cost, labels.load, labels.memory
+    dominated = False
+    write = 0
+    for p in range(bucket_len[j]):
+        b = buckets[j, p]
+        if not dominated:
+            if leaves[b] <= leave and costs[b] <= cost and loads[b] <= load:
+                dominated = not use_sets or _row_within(memories, b, memory)
+            if not dominated and _covers(leave, cost, load, leaves[b], costs[b], loads[b]):
+                if not use_sets or _within_row(memory, memories, b):
+                    labels.alive[b] = False
+                    continue
+        buckets[j, write] = b
+        write += 1
+    bucket_len[j] = write
+    return dominated
+
+
+@njit(cache=True)
+def _push_label(labels, lab, buckets, bucket_len, j, parent, leave, load, cost, latency, memory):  # type: ignore[no-untyped-def]
+    """Store label ``lab`` at ``j`` and list it at ``j``; returns the (maybe grown) storage and lists."""
+    if lab >= labels.node.shape[0]:
+        labels = _grow_labels(labels, lab)
+    labels.node[lab] = j
+    labels.parent[lab] = parent
+    labels.leave[lab] = leave
+    labels.load[lab] = load
+    labels.cost[lab] = cost
+    labels.latency[lab] = latency
+    labels.alive[lab] = True
+    for w in range(memory.shape[0]):
+        labels.memory[lab, w] = memory[w]
+    if bucket_len[j] >= buckets.shape[1]:
+        buckets = _grow_buckets(buckets, bucket_len)
+    buckets[j, bucket_len[j]] = lab
+    bucket_len[j] += 1
+    return labels, buckets
+
+
+@njit(cache=True)
+def _closing_cost(tab, allowed, leave, j, load, cost, thresholds, penalties):  # type: ignore[no-untyped-def]
+    """``(closes, reduced cost)`` of the route ending at ``j`` after leaving it at ``leave``.
+
+    ``closes`` is false when the route may not end at ``j`` or returns late to the depot.
+    """
+    if not allowed[j, 0] or return_lateness(tab, leave, j) > TOLERANCE:
+        return False, cost
+    rc = cost
+    for t in range(thresholds.shape[0]):
+        if load > thresholds[t] + TOLERANCE:
+            rc += penalties[t]
+    return True, rc
+
+
+@njit(cache=True)
+def _add_candidate(cand, cand_rc, ncand, lab, rc):  # type: ignore[no-untyped-def]
+    """Append the route ending with label ``lab`` to the candidates; returns them and their count."""
+    if ncand >= cand.shape[0]:
+        cand = _grow(cand, cand.shape[0] * 2)
+        cand_rc = _grow(cand_rc, cand_rc.shape[0] * 2)
+    cand[ncand] = lab
+    cand_rc[ncand] = rc
+    return cand, cand_rc, ncand + 1
+
+
+@njit(cache=True)
+def _best_routes(labels, cand, cand_rc, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
     """The ``max_cols`` candidates of least reduced cost, traced back through their parents."""
     order = np.argsort(cand_rc)
     m = min(max_cols, cand.shape[0])
     lengths = np.zeros(m, dtype=np.int32)
     for r in range(m):
-        x = cand[order[r]]
-        while x >= 0:
-            lengths[r] += 1
-            x = parent[x]
+        lengths[r] = _route_length(labels.parent, cand[order[r]])
     width = 1
     for r in range(m):
         width = max(width, lengths[r])
@@ -314,14 +385,29 @@ def _best_routes(node, parent, lats, cand, cand_rc, max_cols, status, min_rc, co
     for r in range(m):
         lab = cand[order[r]]
         rcs[r] = cand_rc[order[r]]
-        latencies[r] = lats[lab]
-        p = lengths[r] - 1
-        x = lab
-        while x >= 0:
-            routes[r, p] = node[x]
-            p -= 1
-            x = parent[x]
+        latencies[r] = labels.latency[lab]
+        _trace_route(labels, lab, routes[r], lengths[r])
     return status, routes, lengths, rcs, latencies, min_rc, count
+
+
+@njit(cache=True)
+def _route_length(parent, lab):  # type: ignore[no-untyped-def]
+    """Customers on the route ending with label ``lab``."""
+    length = 0
+    while lab >= 0:
+        length += 1
+        lab = parent[lab]
+    return length
+
+
+@njit(cache=True)
+def _trace_route(labels, lab, out, length):  # type: ignore[no-untyped-def]
+    """Write into ``out[:length]`` the customers of the route ending with label ``lab``, in order."""
+    p = length - 1
+    while lab >= 0:
+        out[p] = labels.node[lab]
+        p -= 1
+        lab = labels.parent[lab]
 
 
 @njit(cache=True)
@@ -329,6 +415,14 @@ def _grow(a, size):  # type: ignore[no-untyped-def]
     out = np.empty(size, dtype=a.dtype)
     out[: a.shape[0]] = a
     return out
+
+
+@njit(cache=True)
+def _now():  # type: ignore[no-untyped-def]
+    """``time.perf_counter()`` from compiled code."""
+    with objmode(now="float64"):
+        now = _perf_counter()
+    return now
 
 
 def _perf_counter() -> float:

@@ -8,6 +8,10 @@ the user typed and rejects what does not apply to the method (exit 2).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
+import sys
+from collections.abc import Iterator
 from typing import Any
 
 from rccvrptw.cli.common import add_instance_arguments, load_instance, nonnegative_int, positive_float, positive_int
@@ -61,11 +65,19 @@ def register(sub: Any) -> None:
     milp.add_argument("--solver", help="Pyomo solver name (default highs)")
     hgs = p.add_argument_group("hybrid genetic search (--method hgs)")
     hgs.add_argument(
-        "--max-iterations", "--iterations", dest="max_iterations", type=positive_int, metavar="N",
+        "--max-iterations",
+        "--iterations",
+        dest="max_iterations",
+        type=positive_int,
+        metavar="N",
         help="stop after N offspring",
     )
     hgs.add_argument(
-        "--max-no-improvement", "--no-improvement", dest="max_no_improvement", type=positive_int, metavar="N",
+        "--max-no-improvement",
+        "--no-improvement",
+        dest="max_no_improvement",
+        type=positive_int,
+        metavar="N",
         help="stop after N iterations without improvement",
     )
     hgs.add_argument("--seed", type=nonnegative_int, help="random seed (default 0)")
@@ -89,12 +101,11 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--stats: only --method hgs records statistics (method {args.method!r})")
     data = load_instance(args)
     display = args.method in ("hgs", "auto") and not (args.no_progress or args.quiet)
-    if display:
-        _show_search_progress()
     extra: dict[str, Any] = {}
     if args.warm_start is not None:
         extra["warm_start"] = args.warm_start
-    result = solve(data, args.method, time_limit=args.time_limit, display=display, **extra, **options)
+    with _search_progress(display):
+        result = solve(data, args.method, time_limit=args.time_limit, display=display, **extra, **options)
     if args.stats and result.statistics is not None:
         result.statistics.to_csv(args.stats)
     if args.quiet:
@@ -110,15 +121,22 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.solution is not None and result.is_feasible() else 1
 
 
-def _show_search_progress() -> None:
-    """Send the search's progress log lines to stderr (once)."""
-    import logging
-    import sys
-
+@contextlib.contextmanager
+def _search_progress(show: bool) -> Iterator[None]:
+    """Send the search's progress log lines to stderr for the duration of the command."""
+    if not show:
+        yield
+        return
     logger = logging.getLogger("rccvrptw.hgs")
-    if not logger.handlers:
-        handler = logging.StreamHandler(sys.stderr)
-        handler.setFormatter(logging.Formatter("hgs: %(message)s"))
-        logger.addHandler(handler)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("hgs: %(message)s"))
+    saved = (logger.level, logger.propagate)
+    logger.addHandler(handler)
     logger.setLevel(logging.INFO)
     logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(saved[0])
+        logger.propagate = saved[1]

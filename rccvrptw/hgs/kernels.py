@@ -8,7 +8,7 @@ route without warp has exactly the evaluator's schedule. Penalised cost = latenc
 ``+ time_warp ·`` warp ``+ capacity ·`` capacity excess, with the weights of a
 :class:`~rccvrptw.hgs.penalty.CostEvaluator` (``pen``).
 
-The local search keeps, for every route, prefix data per position (:class:`RouteState`
+The local search keeps, for every route, prefix data per position (:class:`~rccvrptw.hgs.instance.RouteState`
 ``st``): the departure layers, cumulative latency, warp and load. A move rewrites a route as
 ``r[1..i] + inserted + r[j..L]``; its cost is evaluated from the prefix at ``i`` through the
 inserted nodes and the original tail, stopping as soon as the departure layers agree with

@@ -25,6 +25,9 @@ __all__ = ["MAX_PENALTY", "MIN_PENALTY", "CostEvaluator", "PenaltyManager"]
 MIN_PENALTY = 0.1
 MAX_PENALTY = 1e9
 
+#: Largest derived starting weight of the capacity excess.
+_MAX_INITIAL_CAPACITY = 1e6
+
 #: Feasibility of the last this many local-search outputs decides the next update.
 _WINDOW = 100
 
@@ -66,8 +69,9 @@ def initial_penalties(inst: SearchInstance, params: PenaltyParams) -> CostEvalua
     scale = float(tab.deviated.max()) if tab.deviated.size else 1.0
     time_warp = params.initial_time_warp if params.initial_time_warp is not None else float(max(1, n))
     per_route = max(1.0, n / k)
-    largest_demand = max(float(tab.demand[1:].max()), 1e-9)
-    auto = max(MIN_PENALTY, min(1e6, per_route * max(scale, 1.0) / largest_demand))
+    largest_demand = float(tab.demand[1:].max())
+    auto = per_route * max(scale, 1.0) / largest_demand if largest_demand > 0 else _MAX_INITIAL_CAPACITY
+    auto = max(MIN_PENALTY, min(_MAX_INITIAL_CAPACITY, auto))
     capacity = params.initial_capacity if params.initial_capacity is not None else auto
     return CostEvaluator(float(time_warp), float(capacity))
 

@@ -157,7 +157,7 @@ class _SubPopulation:
             m = len(self.members)
             d = self.dist[:m, :m].copy()
             np.fill_diagonal(d, np.inf)
-            clones = np.flatnonzero(d.min(axis=1) <= 1e-12)
+            clones = np.flatnonzero(d.min(axis=1) == 0.0)
             pool = clones if clones.size else np.arange(m)
             worst = int(pool[np.argmax(self.fitness[pool])])
             self._remove(worst)

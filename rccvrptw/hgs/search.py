@@ -85,7 +85,7 @@ class Split:
         rlen = np.zeros(inst.num_slots, dtype=np.int64)
         cost = kernels.split(inst, tour, cost_evaluator, self.load_factor, rlen)
         if not math.isfinite(cost):
-            kernels.split(inst, tour, cost_evaluator, float(inst.num_customers + 1) * 1e12, rlen)
+            kernels.split(inst, tour, cost_evaluator, math.inf, rlen)
         return individual(inst, tour, rlen, cost_evaluator)
 
 

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import itertools
 import logging
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -66,6 +66,28 @@ log = logging.getLogger(__name__)
 class StrongOptions:
     """Switches of the strong model, for measuring what each lever is worth.
 
+    The model is a list of constraint families, each added by one builder of this module
+    (in this order, which fixes the solver's rows and columns):
+
+    ======================================  =========================================
+    family (builder)                        switched by
+    ======================================  =========================================
+    variables ``x, g, l`` (arcs)            ``tighten`` (arc elimination, ready times)
+    objective                               always
+    degree / assignment                     always
+    customers-still-to-serve flow ``g``     always (it eliminates subtours)
+    load flow ``f``                         the data: unequal demands only
+    time propagation, per-arc big-M         always
+    budget layers                           the data: a budget Γ ≥ 1 only
+    time flow ``y = l·x``                   ``time_flow``
+    return to the depot                     the data: ``return_to_depot``
+    position-split flow ``z``               ``positions``
+    latency bound of the ``g`` flow         ``latency_flow``
+    ======================================  =========================================
+
+    The families marked "always" or "the data" are what makes the model exact; the
+    switches are the levers whose value is measured.
+
     Parameters
     ----------
     latency_flow
@@ -90,6 +112,69 @@ class StrongOptions:
     positions: bool = False
 
 
+_Arc = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class _Network:
+    """Index sets and constants every constraint family of the strong model reads.
+
+    Attributes
+    ----------
+    tab
+        The worst view of the schedule algebra (travel times per layer, windows, service).
+    customers
+        Customer nodes ``1..n``.
+    layers
+        Latency layers ``γ = 0..G`` (``[0]`` nominal / box).
+    ready
+        Ready times, tightened through predecessors when :attr:`StrongOptions.tighten` is set.
+    capacities, fleet
+        Capacity ``c_t`` and number of vehicles ``m_t`` of each vehicle type ``t``.
+    most_customers
+        ``N_t``: most customers a vehicle of type ``t`` can carry (at least 1).
+    equal_demands
+        All demands equal: the count flow is the load, no load flow is needed.
+    xarcs, xarc_set
+        Binary arc variables ``(t, i, j)`` kept by elimination and capacity (list and set).
+    arcs, customer_arcs
+        Arcs ``(i, j)`` with some vehicle type, and those into a customer (``j ≠ 0``).
+    types_on
+        Vehicle types of each arc.
+    into, out_of
+        Arcs into and out of every node (depot included).
+    removed
+        Customer-to-customer arcs eliminated by preprocessing.
+    """
+
+    tab: Tables
+    customers: list[int]
+    layers: list[int]
+    ready: np.ndarray
+    capacities: list[float]
+    fleet: dict[int, int]
+    most_customers: dict[int, int]
+    equal_demands: bool
+    xarcs: list[tuple[int, int, int]]
+    xarc_set: frozenset[tuple[int, int, int]]
+    arcs: list[_Arc]
+    customer_arcs: list[_Arc]
+    types_on: dict[_Arc, list[int]]
+    into: dict[int, list[_Arc]]
+    out_of: dict[int, list[_Arc]]
+    removed: int
+
+    @property
+    def type_ids(self) -> list[int]:
+        """Vehicle types ``t = 0..T−1``, largest capacity first."""
+        return list(range(len(self.capacities)))
+
+    @property
+    def longest(self) -> int:
+        """Most customers any vehicle can carry (the count flow's upper bound)."""
+        return max(self.most_customers.values())
+
+
 def _max_customers(demands: list[float], capacity: float) -> int:
     """Most customers a vehicle of ``capacity`` can carry (smallest demands first)."""
     total, count = 0.0, 0
@@ -103,6 +188,9 @@ def _max_customers(demands: list[float], capacity: float) -> int:
 
 def build_strong_model(data: ProblemData, options: StrongOptions | None = None) -> BuiltModel:
     """Build the strong MILP of ``data`` (nominal, box or budget uncertainty, any fleet).
+
+    The model is the list of its constraint families below, in declaration order (the order
+    fixes the solver's rows and columns, so it is part of the model).
 
     Parameters
     ----------
@@ -125,167 +213,308 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
     for the cumulative capacitated vehicle routing problem (CCVRP flow bounds).
     """
     opts = options or StrongOptions()
-    tab = tables(data, "worst")
-    n = data.num_customers
-    cust = list(range(1, n + 1))
-    layers = tab.layers
-    top = tab.top
-    gam = list(range(layers + 1))
-    # Layer γ keeps an arc at ``base`` or, from layer γ − 1, takes ``deviated`` (equal for nominal
-    # and box data, which have one layer); the worst view never has an absorbing top layer.
-    base, dev = tab.base, tab.deviated
-    s, q, due = tab.service, tab.demand, tab.due
-    arcset = eliminate_arcs(data, tighten=opts.tighten)
-    ready = np.asarray(arcset.ready)
+    net = _network(data, tighten=opts.tighten)
+    m = pyo.ConcreteModel(name=f"strong[{data.name}]")
+    _add_variables(m, net)
+    _add_objective(m, net)
+    _add_degree(m, net)
+    _add_count_flow(m, net)
+    if not net.equal_demands:
+        _add_load_flow(m, net)
+    _add_time_propagation(m, net)
+    if net.tab.layers:
+        _add_budget_layers(m, net)
+    if opts.time_flow:
+        _add_time_flow(m, net)
+    if net.tab.return_to_depot:
+        _add_return_to_depot(m, net)
+    if opts.positions:
+        _add_positions(m, net)
+    if opts.latency_flow:
+        _add_latency_bound(m, net)
+    size = model_size(
+        m,
+        arcs=len(net.arcs),
+        arcs_removed=net.removed,
+        vehicle_types=len(net.capacities),
+        latency_layers=len(net.layers),
+    )
+    return BuiltModel(
+        model=m, routes=_route_reader(m, net), start=_start_encoder(data, m, net, opts), name="strong", size=size
+    )
 
+
+def _network(data: ProblemData, *, tighten: bool) -> _Network:
+    """Vehicle types, the arcs each can use (after elimination) and the worst view's constants."""
+    tab = tables(data, "worst")
+    q = tab.demand
+    arcset = eliminate_arcs(data, tighten=tighten)
     types = [c for c, _ in data.vehicle_types]
-    count = {t: k for t, (_, k) in enumerate(data.vehicle_types)}
     tids = list(range(len(types)))
     dem = [float(x) for x in q[1:]]
-    nmax = {t: max(1, _max_customers(dem, types[t])) for t in tids}
-    unit = bool(np.all(q[1:] == q[1]))
 
     def type_ok(t: int, i: int, j: int) -> bool:
         load = (q[i] if i else 0.0) + (q[j] if j else 0.0)
         return within(load, types[t])
 
     xarcs = [(t, i, j) for t in tids for (i, j) in arcset.arcs if type_ok(t, i, j)]
-    xset = set(xarcs)
     arcs = sorted({(i, j) for (_, i, j) in xarcs})
-    carcs = [(i, j) for (i, j) in arcs if j != 0]  # arcs into customers
-    by_arc: dict[tuple[int, int], list[int]] = {a: [] for a in arcs}
+    types_on: dict[_Arc, list[int]] = {a: [] for a in arcs}
     for t, i, j in xarcs:
-        by_arc[(i, j)].append(t)
+        types_on[(i, j)].append(t)
+    cust = list(range(1, data.num_customers + 1))
+    into: dict[int, list[_Arc]] = {j: [] for j in [0, *cust]}
+    out_of: dict[int, list[_Arc]] = {i: [] for i in [0, *cust]}
+    for i, j in arcs:
+        into[j].append((i, j))
+        out_of[i].append((i, j))
+    return _Network(
+        tab=tab,
+        customers=cust,
+        # Layer γ keeps an arc at ``base`` or, from layer γ − 1, takes ``deviated`` (equal for
+        # nominal and box data, which have one layer); the worst view has no absorbing top layer.
+        layers=list(range(tab.layers + 1)),
+        ready=np.asarray(arcset.ready),
+        capacities=types,
+        fleet={t: k for t, (_, k) in enumerate(data.vehicle_types)},
+        most_customers={t: max(1, _max_customers(dem, types[t])) for t in tids},
+        equal_demands=bool(np.all(q[1:] == q[1])),
+        xarcs=xarcs,
+        xarc_set=frozenset(xarcs),
+        arcs=arcs,
+        customer_arcs=[(i, j) for (i, j) in arcs if j != 0],
+        types_on=types_on,
+        into=into,
+        out_of=out_of,
+        removed=arcset.removed,
+    )
 
-    m = pyo.ConcreteModel(name=f"strong[{data.name}]")
-    m.x = pyo.Var(xarcs, domain=pyo.Binary)
-    gmax = max(nmax.values())
-    m.g = pyo.Var(carcs, bounds=(0, gmax))
+
+def _arc_used(m: pyo.ConcreteModel, net: _Network, i: int, j: int) -> Any:
+    """``Σ_t x[t,i,j]``: whether some vehicle drives ``i → j``."""
+    return sum(m.x[t, i, j] for t in net.types_on[(i, j)])
+
+
+def _add_variables(m: pyo.ConcreteModel, net: _Network) -> None:
+    """Arcs ``x[t,i,j]`` (binary), customers still to serve ``g[i,j]``, latencies ``l[j,γ]`` in their windows."""
+    m.x = pyo.Var(net.xarcs, domain=pyo.Binary)
+    m.g = pyo.Var(net.customer_arcs, bounds=(0, net.longest))
+    ready, due = net.ready, net.tab.due
 
     def lat_bounds(_m: Any, j: int, g: int) -> tuple[float, float]:
         return float(ready[j]), float(due[j])
 
-    m.l = pyo.Var(cust, gam, bounds=lat_bounds)
-    m.obj = pyo.Objective(expr=sum(m.l[j, top] for j in cust), sense=pyo.minimize)
+    m.l = pyo.Var(net.customers, net.layers, bounds=lat_bounds)
 
-    def arc_x(i: int, j: int) -> Any:
-        return sum(m.x[t, i, j] for t in by_arc[(i, j)])
 
-    into: dict[int, list[tuple[int, int]]] = {j: [] for j in [0, *cust]}
-    out_of: dict[int, list[tuple[int, int]]] = {i: [] for i in [0, *cust]}
-    for i, j in arcs:
-        into[j].append((i, j))
-        out_of[i].append((i, j))
+def _add_objective(m: pyo.ConcreteModel, net: _Network) -> None:
+    """Minimise the total worst-case latency ``Σ_j l[j,G]`` (the top layer)."""
+    top = net.tab.top
+    m.obj = pyo.Objective(expr=sum(m.l[j, top] for j in net.customers), sense=pyo.minimize)
 
-    m.serve = pyo.Constraint(cust, rule=lambda _m, j: sum(arc_x(*a) for a in into[j]) == 1)
+
+def _add_degree(m: pyo.ConcreteModel, net: _Network) -> None:
+    """Every customer served once, at most ``m_t`` vehicles of type ``t``, flow conservation per type."""
+    into, out_of, types_on = net.into, net.out_of, net.types_on
+    m.serve = pyo.Constraint(net.customers, rule=lambda _m, j: sum(_arc_used(m, net, *a) for a in into[j]) == 1)
     m.fleet = pyo.Constraint(
-        tids, rule=lambda _m, t: sum(m.x[t, 0, j] for (_, j) in out_of[0] if t in by_arc[(0, j)]) <= count[t]
+        net.type_ids,
+        rule=lambda _m, t: sum(m.x[t, 0, j] for (_, j) in out_of[0] if t in types_on[(0, j)]) <= net.fleet[t],
     )
 
     def conserve(_m: Any, t: int, h: int) -> Any:
-        ins = [m.x[t, i, h] for (i, _) in into[h] if t in by_arc[(i, h)]]
-        outs = [m.x[t, h, j] for (_, j) in out_of[h] if t in by_arc[(h, j)]]
+        ins = [m.x[t, i, h] for (i, _) in into[h] if t in types_on[(i, h)]]
+        outs = [m.x[t, h, j] for (_, j) in out_of[h] if t in types_on[(h, j)]]
         if not ins and not outs:
             return pyo.Constraint.Skip
         return sum(ins) == sum(outs)
 
-    m.conserve = pyo.Constraint(tids, cust, rule=conserve)
-    # Customers still to serve: −1 at every customer; counted on arcs into customers only.
+    m.conserve = pyo.Constraint(net.type_ids, net.customers, rule=conserve)
+
+
+def _add_count_flow(m: pyo.ConcreteModel, net: _Network) -> None:
+    """Customers still to serve: ``−1`` at every customer, ``x ≤ g ≤ (N_t − [i≠0]) x`` (no subtours).
+
+    Counted on arcs into customers only. With equal demands ``gup`` (per type) is the capacity.
+    Its latency bound is :func:`_add_latency_bound`.
+    """
+    into, out_of, types_on, nmax = net.into, net.out_of, net.types_on, net.most_customers
     m.gflow = pyo.Constraint(
-        cust,
+        net.customers,
         rule=lambda _m, h: sum(m.g[a] for a in into[h] if a[1] != 0) - sum(m.g[a] for a in out_of[h] if a[1] != 0) == 1,
     )
-    m.glow = pyo.Constraint(carcs, rule=lambda _m, i, j: m.g[i, j] >= arc_x(i, j))
+    m.glow = pyo.Constraint(net.customer_arcs, rule=lambda _m, i, j: m.g[i, j] >= _arc_used(m, net, i, j))
     m.gup = pyo.Constraint(
-        carcs,
-        rule=lambda _m, i, j: m.g[i, j] <= sum((nmax[t] - (1 if i else 0)) * m.x[t, i, j] for t in by_arc[(i, j)]),
+        net.customer_arcs,
+        rule=lambda _m, i, j: m.g[i, j] <= sum((nmax[t] - (1 if i else 0)) * m.x[t, i, j] for t in types_on[(i, j)]),
     )
-    if not unit:
-        m.f = pyo.Var(carcs, bounds=(0, max(types)))
-        m.fflow = pyo.Constraint(
-            cust,
-            rule=lambda _m, h: (
-                sum(m.f[a] for a in into[h] if a[1] != 0) - sum(m.f[a] for a in out_of[h] if a[1] != 0) == float(q[h])
-            ),
-        )
-        m.flow_low = pyo.Constraint(carcs, rule=lambda _m, i, j: m.f[i, j] >= float(q[j]) * arc_x(i, j))
-        m.fup = pyo.Constraint(
-            carcs,
-            rule=lambda _m, i, j: (
-                m.f[i, j] <= sum((types[t] - (float(q[i]) if i else 0.0)) * m.x[t, i, j] for t in by_arc[(i, j)])
-            ),
-        )
-    # Equal demands: the count flow is the load, and ``gup`` (per type) is the capacity.
 
-    # Latency propagation with per-arc big-M, one copy per deviation layer.
-    def big_m(i: int, j: int, travel: np.ndarray) -> float:
-        return max(0.0, float(due[i] + s[i] + travel[i, j]) - float(ready[j]))
+
+def _add_latency_bound(m: pyo.ConcreteModel, net: _Network) -> None:
+    """``Σ_j l[j,0] ≥ Σ_(i,j) (srv_i + d̄_ij) g_ij``, the count flow's latency bound (every layer is above 0)."""
+    s, base = net.tab.service, net.tab.base
+    m.latency_bound = pyo.Constraint(
+        expr=sum(m.l[j, 0] for j in net.customers)
+        >= sum(float(s[i] + base[i, j]) * m.g[i, j] for (i, j) in net.customer_arcs)
+    )
+
+
+def _add_load_flow(m: pyo.ConcreteModel, net: _Network) -> None:
+    """Load on board ``f[i,j]``: ``q_h`` delivered at every customer, ``q_j x ≤ f ≤ (c_t − q_i) x``."""
+    into, out_of, types_on, types, q = net.into, net.out_of, net.types_on, net.capacities, net.tab.demand
+    m.f = pyo.Var(net.customer_arcs, bounds=(0, max(types)))
+    m.fflow = pyo.Constraint(
+        net.customers,
+        rule=lambda _m, h: (
+            sum(m.f[a] for a in into[h] if a[1] != 0) - sum(m.f[a] for a in out_of[h] if a[1] != 0) == float(q[h])
+        ),
+    )
+    m.flow_low = pyo.Constraint(
+        net.customer_arcs, rule=lambda _m, i, j: m.f[i, j] >= float(q[j]) * _arc_used(m, net, i, j)
+    )
+    m.fup = pyo.Constraint(
+        net.customer_arcs,
+        rule=lambda _m, i, j: (
+            m.f[i, j] <= sum((types[t] - (float(q[i]) if i else 0.0)) * m.x[t, i, j] for t in types_on[(i, j)])
+        ),
+    )
+
+
+def _big_m(net: _Network, i: int, j: int, travel: np.ndarray) -> float:
+    """``M_ij = max(0, u_i + srv_i + d_ij − r_j)`` for the arc's travel time ``travel[i,j]``."""
+    tab = net.tab
+    return max(0.0, float(tab.due[i] + tab.service[i] + travel[i, j]) - float(net.ready[j]))
+
+
+def _add_time_propagation(m: pyo.ConcreteModel, net: _Network) -> None:
+    """``l[j,γ] ≥ l[i,γ] + srv_i + d̄_ij − M_ij (1 − x_ij)`` on every layer, per-arc big-M (skipped when ``M ≤ 0``).
+
+    The first arc leaves the depot at ``srv_0``; every layer above 0 may deviate on it.
+    """
+    base, dev, s, ready = net.tab.base, net.tab.deviated, net.tab.service, net.ready
 
     def prop(_m: Any, i: int, j: int, g: int) -> Any:
-        x = arc_x(i, j)
+        x = _arc_used(m, net, i, j)
         if i == 0:
-            # Leaving the depot at srv_0; every layer above 0 may deviate on this first arc.
             lead = float(s[0] + (dev if g > 0 else base)[0, j])
             if lead <= ready[j]:
                 return pyo.Constraint.Skip
             return m.l[j, g] >= lead * x
-        bm = big_m(i, j, base)
+        bm = _big_m(net, i, j, base)
         if bm <= 0.0:
             return pyo.Constraint.Skip
         return m.l[j, g] >= m.l[i, g] + float(s[i] + base[i, j]) - bm * (1 - x)
 
-    m.prop = pyo.Constraint(carcs, gam, rule=prop)
-    if layers:
+    m.prop = pyo.Constraint(net.customer_arcs, net.layers, rule=prop)
 
-        def deviate(_m: Any, i: int, j: int, g: int) -> Any:
-            if i == 0:
-                return pyo.Constraint.Skip
-            bm = big_m(i, j, dev)
-            if bm <= 0.0:
-                return pyo.Constraint.Skip
-            return m.l[j, g] >= m.l[i, g - 1] + float(s[i] + dev[i, j]) - bm * (1 - arc_x(i, j))
 
-        m.dev = pyo.Constraint(carcs, gam[1:], rule=deviate)
-        m.mono = pyo.Constraint(cust, gam[1:], rule=lambda _m, j, g: m.l[j, g] >= m.l[j, g - 1])
+def _add_budget_layers(m: pyo.ConcreteModel, net: _Network) -> None:
+    """``l[j,γ] ≥ l[i,γ−1] + srv_i + deviated_ij − M_ij (1 − x_ij)`` and ``l[j,γ] ≥ l[j,γ−1]`` for ``γ ≥ 1``."""
+    dev, s = net.tab.deviated, net.tab.service
 
-    if opts.time_flow:
-        _add_time_flow(m, tab, arcs, into, out_of, arc_x, ready)
+    def deviate(_m: Any, i: int, j: int, g: int) -> Any:
+        if i == 0:
+            return pyo.Constraint.Skip
+        bm = _big_m(net, i, j, dev)
+        if bm <= 0.0:
+            return pyo.Constraint.Skip
+        return m.l[j, g] >= m.l[i, g - 1] + float(s[i] + dev[i, j]) - bm * (1 - _arc_used(m, net, i, j))
 
-    if tab.return_to_depot:
-        horizon = tab.horizon
+    m.dev = pyo.Constraint(net.customer_arcs, net.layers[1:], rule=deviate)
+    m.mono = pyo.Constraint(net.customers, net.layers[1:], rule=lambda _m, j, g: m.l[j, g] >= m.l[j, g - 1])
 
+
+def _latest_leave(tab: Tables, i: int, j: int) -> float:
+    """Latest service start at ``i`` that still reaches ``j`` (or the depot) in time on ``d̄``."""
+    due, s, base = tab.due, tab.service, tab.base
+    if j == 0:
+        if not tab.return_to_depot:
+            return float(due[i])
+        return min(float(due[i]), float(tab.horizon - s[i] - base[i, 0]))
+    return min(float(due[i]), float(due[j] - s[i] - base[i, j]))
+
+
+def _add_time_flow(m: pyo.ConcreteModel, net: _Network) -> None:
+    """``y[i,j] = l[i,top] · x_ij``: a big-M-free copy of the propagation on the top layer.
+
+    ``r_i x ≤ y ≤ latest_leave x``, ``Σ_j y_ij = l[i,top]``, ``l[j,top] ≥ Σ_i y_ij + (srv_i + d̄_ij) x_ij``.
+    Without layers this is exact; with layers it keeps every customer arc at ``base`` (a
+    relaxation of the deviation rule, valid because ``l[·,top] ≥ l[·,top−1]``), while the first
+    arc may deviate on the top layer.
+    """
+    tab, into, out_of, ready = net.tab, net.into, net.out_of, net.ready
+    base, dev, s, due, top = tab.base, tab.deviated, tab.service, tab.due, tab.top
+    yarcs = [(i, j) for (i, j) in net.arcs if i != 0]
+    m.y = pyo.Var(yarcs, bounds=lambda _m, i, j: (0.0, float(due[i])))
+    m.ylo = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] >= float(ready[i]) * _arc_used(m, net, i, j))
+    m.yup = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] <= _latest_leave(tab, i, j) * _arc_used(m, net, i, j))
+    m.yout = pyo.Constraint(net.customers, rule=lambda _m, i: sum(m.y[a] for a in out_of[i]) == m.l[i, top])
+    m.yin = pyo.Constraint(
+        net.customers,
+        rule=lambda _m, j: (
+            m.l[j, top]
+            >= sum(m.y[i, j] + float(s[i] + base[i, j]) * _arc_used(m, net, i, j) for (i, _) in into[j] if i != 0)
+            + sum(float(s[0] + dev[0, j]) * _arc_used(m, net, 0, j) for (i, _) in into[j] if i == 0)
+        ),
+    )
+
+
+def _add_return_to_depot(m: pyo.ConcreteModel, net: _Network) -> None:
+    """``l[i,γ] + srv_i + d_i0 ≤ horizon + M (1 − x_i0)``: on ``d̄`` every layer, on ``deviated`` from ``γ − 1``."""
+    tab = net.tab
+    due, s, horizon = tab.due, tab.service, tab.horizon
+
+    def back_on(travel: np.ndarray) -> Any:
         def back(_m: Any, i: int, g: int) -> Any:
-            if (i, 0) not in by_arc:
+            if (i, 0) not in net.types_on:
                 return pyo.Constraint.Skip
-            bm = max(0.0, float(due[i] + s[i] + base[i, 0]) - horizon)
-            return m.l[i, g] + float(s[i] + base[i, 0]) <= horizon + bm * (1 - arc_x(i, 0))
+            bm = max(0.0, float(due[i] + s[i] + travel[i, 0]) - horizon)
+            return m.l[i, g] + float(s[i] + travel[i, 0]) <= horizon + bm * (1 - _arc_used(m, net, i, 0))
 
-        m.back = pyo.Constraint(cust, gam, rule=back)
-        if layers:
+        return back
 
-            def back_deviating(_m: Any, i: int, g: int) -> Any:
-                if (i, 0) not in by_arc:
-                    return pyo.Constraint.Skip
-                bm = max(0.0, float(due[i] + s[i] + dev[i, 0]) - horizon)
-                return m.l[i, g] + float(s[i] + dev[i, 0]) <= horizon + bm * (1 - arc_x(i, 0))
+    m.back = pyo.Constraint(net.customers, net.layers, rule=back_on(tab.base))
+    if tab.layers:
+        m.back_dev = pyo.Constraint(net.customers, net.layers[:-1], rule=back_on(tab.deviated))
 
-            m.back_dev = pyo.Constraint(cust, gam[:-1], rule=back_deviating)
 
-    if opts.positions:
-        _add_positions(m, carcs, into, out_of, by_arc, arc_x, gmax)
+def _add_positions(m: pyo.ConcreteModel, net: _Network) -> None:
+    """Position-from-the-end flows ``z[i,j,k]`` (see :class:`StrongOptions`): ``x = Σ_k z``, ``g = Σ_k k z``."""
+    into, out_of, carcs, gmax = net.into, net.out_of, net.customer_arcs, net.longest
+    levels = list(range(1, gmax + 1))
+    zidx = [(i, j, k) for (i, j) in carcs for k in levels if k <= gmax - (1 if i else 0)]
+    zset = set(zidx)
+    m.z = pyo.Var(zidx, bounds=(0, 1))
+    m.zx = pyo.Constraint(
+        carcs, rule=lambda _m, i, j: sum(m.z[i, j, k] for k in levels if (i, j, k) in zset) == _arc_used(m, net, i, j)
+    )
+    m.zg = pyo.Constraint(
+        carcs, rule=lambda _m, i, j: sum(k * m.z[i, j, k] for k in levels if (i, j, k) in zset) == m.g[i, j]
+    )
 
-    if opts.latency_flow:
-        # Σ l ≥ Σ (srv_i + d̄_ij) g_ij on layer 0 (every layer is above it).
-        m.latency_bound = pyo.Constraint(
-            expr=sum(m.l[j, 0] for j in cust) >= sum(float(s[i] + base[i, j]) * m.g[i, j] for (i, j) in carcs)
-        )
+    def zflow(_m: Any, h: int, k: int) -> Any:
+        ins = [m.z[i, h, k] for (i, _) in into[h] if i != h and (i, h, k) in zset]
+        if k == 1:
+            outs: list[Any] = [_arc_used(m, net, h, 0)] if (h, 0) in net.types_on else []
+        else:
+            outs = [m.z[h, j, k - 1] for (_, j) in out_of[h] if j != 0 and (h, j, k - 1) in zset]
+        if not ins and not outs:
+            return pyo.Constraint.Skip
+        return sum(ins) == sum(outs)
+
+    m.zflow = pyo.Constraint(net.customers, levels, rule=zflow)
+
+
+def _route_reader(m: pyo.ConcreteModel, net: _Network) -> Callable[[], Solution]:
+    """Read the routes of each vehicle type from the loaded ``x`` values."""
+    n = len(net.customers)
 
     def routes() -> Solution:
         result: list[list[int]] = []
-        for t in tids:
+        for t in net.type_ids:
             succ: dict[int, int] = {}
             starts: list[int] = []
-            for tt, i, j in xarcs:
+            for tt, i, j in net.xarcs:
                 if tt != t or pyo.value(m.x[tt, i, j]) <= 0.5:
                     continue
                 if i == 0:
@@ -305,128 +534,76 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
                 result.append(route)
         return Solution(result)
 
+    return routes
+
+
+def _start_encoder(
+    data: ProblemData, m: pyo.ConcreteModel, net: _Network, opts: StrongOptions
+) -> Callable[[Solution], Mapping[Any, float]]:
+    """Encode a feasible plan as a MIP start (empty when it uses an eliminated arc or finds no vehicle)."""
+    q = net.tab.demand
+
     def start(solution: Solution) -> Mapping[Any, float]:
-        # Pyomo variables are not hashable: key the start by component identity.
-        values: Any = ComponentMap()
-        for xa in xarcs:
-            values[m.x[xa]] = 0.0
-        for ca in carcs:
-            values[m.g[ca]] = 0.0
-            if not unit:
-                values[m.f[ca]] = 0.0
-        if opts.positions:
-            for key in m.z:
-                values[m.z[key]] = 0.0
-        if opts.time_flow:
-            for key in m.y:
-                values[m.y[key]] = 0.0
+        values = _zero_start(m, net, opts)
         plan = [list(r) for r in solution.routes if len(r)]
         vehicles = assign_vehicles(data, [float(sum(q[c] for c in r)) for r in plan])
         for route, k in zip(plan, vehicles):
             if k < 0:
                 return {}
-            t = types.index(float(data.capacity[k]))
-            times = schedule_route(tab, route).start  # one column per layer of the model
-            remaining = len(route)
-            load = float(sum(q[c] for c in route))
-            for pos, (i, j) in enumerate(itertools.pairwise([0, *route, 0])):
-                if (t, i, j) not in xset:
-                    log.info("MIP start uses an eliminated arc %s -> %s; start not used", i, j)
-                    return {}
-                values[m.x[t, i, j]] = 1.0
-                if j != 0:
-                    values[m.g[i, j]] = float(remaining)
-                    if opts.positions:
-                        values[m.z[i, j, remaining]] = 1.0
-                    if not unit:
-                        values[m.f[i, j]] = load
-                    remaining -= 1
-                    load -= float(q[j])
-                if opts.time_flow and i != 0:
-                    values[m.y[i, j]] = float(times[pos - 1, top])
-            for c, row in zip(route, times):
-                for g in gam:
-                    values[m.l[c, g]] = float(row[g])
+            t = net.capacities.index(float(data.capacity[k]))
+            if not _write_route(values, m, net, opts, t, route):
+                return {}
         return values
 
-    size = model_size(
-        m, arcs=len(arcs), arcs_removed=arcset.removed, vehicle_types=len(types), latency_layers=layers + 1
-    )
-    return BuiltModel(model=m, routes=routes, start=start, name="strong", size=size)
+    return start
 
 
-def _add_time_flow(
-    m: pyo.ConcreteModel,
-    tab: Tables,
-    arcs: list[tuple[int, int]],
-    into: dict[int, list[tuple[int, int]]],
-    out_of: dict[int, list[tuple[int, int]]],
-    arc_x: Any,
-    ready: np.ndarray,
-) -> None:
-    """``y[i,j] = l[i,top] · x_ij``: a big-M-free copy of the propagation on the top layer."""
-    base, dev, s, due, top = tab.base, tab.deviated, tab.service, tab.due, tab.top
-    cust = [i for i in out_of if i != 0]
-    yarcs = [(i, j) for (i, j) in arcs if i != 0]
-    m.y = pyo.Var(yarcs, bounds=lambda _m, i, j: (0.0, float(due[i])))
-    m.ylo = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] >= float(ready[i]) * arc_x(i, j))
-
-    def latest_leave(i: int, j: int) -> float:
-        # Using i → j, service at i must start early enough to reach j (or the depot) in time.
-        if j == 0:
-            if not tab.return_to_depot:
-                return float(due[i])
-            return min(float(due[i]), float(tab.horizon - s[i] - base[i, 0]))
-        return min(float(due[i]), float(due[j] - s[i] - base[i, j]))
-
-    m.yup = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] <= latest_leave(i, j) * arc_x(i, j))
-    m.yout = pyo.Constraint(cust, rule=lambda _m, i: sum(m.y[a] for a in out_of[i]) == m.l[i, top])
-    # Without layers this is exact; with layers it keeps every customer arc at ``base`` (a
-    # relaxation of the deviation rule, valid because l[·,top] >= l[·,top-1]), while the first
-    # arc may deviate on the top layer.
-    m.yin = pyo.Constraint(
-        cust,
-        rule=lambda _m, j: (
-            m.l[j, top]
-            >= sum(m.y[i, j] + float(s[i] + base[i, j]) * arc_x(i, j) for (i, _) in into[j] if i != 0)
-            + sum(float(s[0] + dev[0, j]) * arc_x(0, j) for (i, _) in into[j] if i == 0)
-        ),
-    )
+def _zero_start(m: pyo.ConcreteModel, net: _Network, opts: StrongOptions) -> Any:
+    """A start with every arc, flow, position and time-flow variable at 0 (keyed by component identity)."""
+    # Pyomo variables are not hashable: key the start by component identity.
+    values: Any = ComponentMap()
+    for xa in net.xarcs:
+        values[m.x[xa]] = 0.0
+    for ca in net.customer_arcs:
+        values[m.g[ca]] = 0.0
+        if not net.equal_demands:
+            values[m.f[ca]] = 0.0
+    if opts.positions:
+        for key in m.z:
+            values[m.z[key]] = 0.0
+    if opts.time_flow:
+        for key in m.y:
+            values[m.y[key]] = 0.0
+    return values
 
 
-def _add_positions(
-    m: pyo.ConcreteModel,
-    carcs: list[tuple[int, int]],
-    into: dict[int, list[tuple[int, int]]],
-    out_of: dict[int, list[tuple[int, int]]],
-    by_arc: dict[tuple[int, int], list[int]],
-    arc_x: Any,
-    gmax: int,
-) -> None:
-    """Position-from-the-end flows ``z[i,j,k]`` (see :class:`StrongOptions`)."""
-    cust = [h for h in into if h != 0]
-    levels = list(range(1, gmax + 1))
-    zidx = [(i, j, k) for (i, j) in carcs for k in levels if k <= gmax - (1 if i else 0)]
-    zset = set(zidx)
-    m.z = pyo.Var(zidx, bounds=(0, 1))
-    m.zx = pyo.Constraint(
-        carcs, rule=lambda _m, i, j: sum(m.z[i, j, k] for k in levels if (i, j, k) in zset) == arc_x(i, j)
-    )
-    m.zg = pyo.Constraint(
-        carcs, rule=lambda _m, i, j: sum(k * m.z[i, j, k] for k in levels if (i, j, k) in zset) == m.g[i, j]
-    )
-
-    def zflow(_m: Any, h: int, k: int) -> Any:
-        ins = [m.z[i, h, k] for (i, _) in into[h] if i != h and (i, h, k) in zset]
-        if k == 1:
-            outs: list[Any] = [arc_x(h, 0)] if (h, 0) in by_arc else []
-        else:
-            outs = [m.z[h, j, k - 1] for (_, j) in out_of[h] if j != 0 and (h, j, k - 1) in zset]
-        if not ins and not outs:
-            return pyo.Constraint.Skip
-        return sum(ins) == sum(outs)
-
-    m.zflow = pyo.Constraint(cust, levels, rule=zflow)
+def _write_route(
+    values: Any, m: pyo.ConcreteModel, net: _Network, opts: StrongOptions, t: int, route: list[int]
+) -> bool:
+    """Write one route driven by a vehicle of type ``t`` into ``values``; ``False`` if it uses an eliminated arc."""
+    q, top = net.tab.demand, net.tab.top
+    times = schedule_route(net.tab, route).start  # one column per layer of the model
+    remaining = len(route)
+    load = float(sum(q[c] for c in route))
+    for pos, (i, j) in enumerate(itertools.pairwise([0, *route, 0])):
+        if (t, i, j) not in net.xarc_set:
+            log.info("MIP start uses an eliminated arc %s -> %s; start not used", i, j)
+            return False
+        values[m.x[t, i, j]] = 1.0
+        if j != 0:
+            values[m.g[i, j]] = float(remaining)
+            if opts.positions:
+                values[m.z[i, j, remaining]] = 1.0
+            if not net.equal_demands:
+                values[m.f[i, j]] = load
+            remaining -= 1
+            load -= float(q[j])
+        if opts.time_flow and i != 0:
+            values[m.y[i, j]] = float(times[pos - 1, top])
+    for c, row in zip(route, times):
+        for g in net.layers:
+            values[m.l[c, g]] = float(row[g])
+    return True
 
 
 def _variant(data: ProblemData, name: str, options: StrongOptions) -> BuiltModel:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 
+import pytest
+
 from rccvrptw.cli import main
 from rccvrptw.hgs import compile_kernels
 from tests.conftest import PB_DIR
@@ -41,20 +43,21 @@ def test_cli_solve_hgs_writes_stats(tmp_path, capsys) -> None:
 
 
 def test_cli_bad_seed_is_an_input_error(capsys) -> None:
-    """A negative seed is refused with exit code 2 and a one-line message."""
-    code = main(
-        [
-            "solve",
-            str(PB_DIR / "rc_207.4.txt"),
-            "--vehicles",
-            "6",
-            "--capacity",
-            "10",
-            "--method",
-            "hgs",
-            "--seed",
-            "-1",
-        ]
-    )
-    assert code == 2
+    """A negative seed is a usage error: exit code 2 and a one-line message."""
+    with pytest.raises(SystemExit) as info:
+        main(
+            [
+                "solve",
+                str(PB_DIR / "rc_207.4.txt"),
+                "--vehicles",
+                "6",
+                "--capacity",
+                "10",
+                "--method",
+                "hgs",
+                "--seed",
+                "-1",
+            ]
+        )
+    assert info.value.code == 2
     assert "--seed" in capsys.readouterr().err
