@@ -237,12 +237,45 @@ def calibrate(
     The field protocol (ten drives per edge and direction, nominal = mean, observed deviations
     give ``ε``) is the seed paper's; see ``docs/uncertainty.md``.
     """
+    _check_options(method, quantile, min_samples)
+    origin, destination, times = _traversals(samples)
+    labels = _node_labels(origin, destination, nodes)
+    m = len(labels)
+    arc, t = _arcs_between(labels, origin, destination, times)
+    counts = np.bincount(arc, minlength=m * m).astype(np.int64)
+    _check_coverage(counts, labels, min_samples)
+    sums = np.bincount(arc, weights=t, minlength=m * m)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(counts > 0, sums / np.maximum(counts, 1), 0.0)
+    q_used = None if method == "max" else float(quantile)
+    eps = _deviation_per_arc(arc, np.abs(t - mean[arc]), m * m, q_used)
+    # Floating-point sums can leave a tiny negative mean of zero times; clip before validation.
+    nominal = np.maximum(mean, 0.0).reshape(m, m)
+    epsilon = eps.reshape(m, m)
+    np.fill_diagonal(nominal, 0.0)
+    np.fill_diagonal(epsilon, 0.0)
+    return Calibration(
+        nodes=tuple(int(v) for v in labels),
+        nominal=nominal,
+        epsilon=epsilon,
+        counts=counts.reshape(m, m),
+        method=str(method),
+        quantile=q_used,
+    )
+
+
+def _check_options(method: str, quantile: float, min_samples: int) -> None:
+    """Raise :class:`InputError` for a bad ``method``, ``quantile`` or ``min_samples``."""
     if method not in CALIBRATION_METHODS:
         raise InputError(f"method: expected one of {', '.join(CALIBRATION_METHODS)}, got {method!r}")
     if method == "quantile" and not (isinstance(quantile, int | float) and 0 < quantile <= 1):
         raise InputError(f"quantile: must be in (0, 1], got {quantile!r}")
     if isinstance(min_samples, bool) or not isinstance(min_samples, int) or min_samples < 1:
         raise InputError(f"min_samples: must be an integer >= 1, got {min_samples!r}")
+
+
+def _traversals(samples: pd.DataFrame) -> tuple[IntArray, IntArray, FloatArray]:
+    """``(origin, destination, travel_time)`` of every traversal, checked."""
     if not isinstance(samples, pd.DataFrame):
         raise InputError(f"samples: expected a pandas DataFrame, got {type(samples).__name__}")
     missing = [c for c in _COLUMNS if c not in samples.columns]
@@ -266,26 +299,39 @@ def calibrate(
     if loops.any():
         row = int(np.flatnonzero(loops)[0])
         raise InputError(f"samples: row {row}: origin and destination are both node {origin[row]}; drop self-loops")
+    return origin, destination, times
 
+
+def _node_labels(origin: IntArray, destination: IntArray, nodes: Sequence[int] | None) -> IntArray:
+    """The node ids of the matrices: ``nodes`` (checked) or every node seen, sorted."""
     if nodes is None:
         labels = np.unique(np.concatenate([origin, destination]))
     else:
         labels = np.array([_as_int_label(v, "nodes") for v in nodes], dtype=np.int64)
         if len(np.unique(labels)) != len(labels):
             raise InputError("nodes: labels must be distinct")
-    m = len(labels)
-    if m < 2:
+    if len(labels) < 2:
         raise InputError("samples: need traversals between at least two nodes")
+    return labels
+
+
+def _arcs_between(
+    labels: IntArray, origin: IntArray, destination: IntArray, times: FloatArray
+) -> tuple[IntArray, FloatArray]:
+    """Flat arc index ``i·m + j`` over ``labels`` and time of each traversal between two of them."""
+    m = len(labels)
     position = {int(v): k for k, v in enumerate(labels)}
     lookup_o = np.array([position.get(int(v), -1) for v in origin], dtype=np.int64)
     lookup_d = np.array([position.get(int(v), -1) for v in destination], dtype=np.int64)
     keep = (lookup_o >= 0) & (lookup_d >= 0)
     if not keep.all():
         _log.debug("calibrate: ignoring %d traversal(s) that touch nodes outside `nodes`", int((~keep).sum()))
-    arc = lookup_o[keep] * m + lookup_d[keep]
-    t = times[keep]
+    return lookup_o[keep] * m + lookup_d[keep], times[keep]
 
-    counts = np.bincount(arc, minlength=m * m).astype(np.int64)
+
+def _check_coverage(counts: IntArray, labels: IntArray, min_samples: int) -> None:
+    """Raise :class:`InputError` naming the first arc traversed fewer than ``min_samples`` times."""
+    m = len(labels)
     off_diag = ~np.eye(m, dtype=bool).ravel()
     short = off_diag & (counts < min_samples)
     if short.any():
@@ -298,32 +344,17 @@ def calibrate(
             f"traversals per arc ({n_short} arc(s) short); drive every arc in both directions"
         )
 
-    sums = np.bincount(arc, weights=t, minlength=m * m)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean = np.where(counts > 0, sums / np.maximum(counts, 1), 0.0)
-    dev = np.abs(t - mean[arc])
-    eps = np.zeros(m * m)
-    if method == "max":
+
+def _deviation_per_arc(arc: IntArray, dev: FloatArray, size: int, quantile: float | None) -> FloatArray:
+    """``ε`` per flat arc: the largest absolute deviation, or its ``quantile`` (linear interpolation)."""
+    eps = np.zeros(size)
+    if quantile is None:
         np.maximum.at(eps, arc, dev)
-        q_used: float | None = None
     else:
-        q_used = float(quantile)
         frame = pd.DataFrame({"arc": arc, "dev": dev})
-        per_arc = frame.groupby("arc", sort=True)["dev"].quantile(q_used)
+        per_arc = frame.groupby("arc", sort=True)["dev"].quantile(quantile)
         eps[per_arc.index.to_numpy(dtype=np.int64)] = per_arc.to_numpy(dtype=np.float64)
-    # Floating-point sums can leave a tiny negative mean of zero times; clip before validation.
-    nominal = np.maximum(mean, 0.0).reshape(m, m)
-    epsilon = eps.reshape(m, m)
-    np.fill_diagonal(nominal, 0.0)
-    np.fill_diagonal(epsilon, 0.0)
-    return Calibration(
-        nodes=tuple(int(v) for v in labels),
-        nominal=nominal,
-        epsilon=epsilon,
-        counts=counts.reshape(m, m),
-        method=str(method),
-        quantile=q_used,
-    )
+    return eps
 
 
 def read_samples(path: str | os.PathLike[str], **read_csv_kwargs: Any) -> pd.DataFrame:

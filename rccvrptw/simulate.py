@@ -486,6 +486,47 @@ def _collect(
     distribution: str | pd.DataFrame | Mapping[tuple[int, int], Any],
 ) -> SimulationResult:
     """Statistics of the ``(stops, samples)`` service starts; ``start`` is overwritten."""
+    samples = start.shape[1]
+    promised = evaluation.service_start[plan.stops]
+    stats = _start_statistics(start, due, promised, qs)
+    customers = _customer_table(data, evaluation, plan, stats, ready, due, promised, wait_sum / samples, qs)
+    per_sample: dict[str, Any] = {
+        "total_latency": stats.total_latency,
+        "idle_time": idle,
+        "late_customers": stats.late_per_sample,
+        "total_lateness": stats.lateness_per_sample,
+    }
+    if late_returns is not None:
+        per_sample["late_returns"] = late_returns
+    summary = _summary(evaluation, plan, stats, idle, late_returns, qs, _distribution_name(distribution))
+    return SimulationResult(
+        samples=samples,
+        distribution=str(summary["distribution"]),
+        customers=pd.DataFrame(customers),
+        per_sample=pd.DataFrame(per_sample),
+        summary=summary,
+    )
+
+
+@dataclass(frozen=True)
+class _StartStatistics:
+    """Statistics of the sampled service starts; per-stop arrays are in the plan's position-major order."""
+
+    samples: int
+    late_per_customer: IntArray
+    late_per_sample: IntArray
+    mean_lateness: FloatArray
+    max_lateness: FloatArray
+    lateness_per_sample: FloatArray
+    total_latency: FloatArray
+    mean_start: FloatArray
+    std_start: FloatArray
+    promise_kept: float  # share of (stop, sample) pairs starting no later than promised
+    q_start: FloatArray  # (quantiles, stops)
+
+
+def _start_statistics(start: FloatArray, due: FloatArray, promised: FloatArray, qs: list[float]) -> _StartStatistics:
+    """Lateness, latency and start statistics of ``start``, which is overwritten (quantiles last)."""
     n_stops, samples = start.shape
     late = start > (due + TOLERANCE)[:, None]
     late_per_customer = late.sum(axis=1)
@@ -505,12 +546,27 @@ def _collect(
     total_latency = start.sum(axis=0)
     mean_start = start.mean(axis=1)
     std_start = start.std(axis=1)
-    promised = evaluation.service_start[plan.stops]
     promise_kept = float(np.mean(start <= (promised + TOLERANCE)[:, None]))
     # Quantiles last: they partition `start` in place.
     q_start = np.quantile(start, qs, axis=1, overwrite_input=True) if qs else np.empty((0, n_stops))
+    return _StartStatistics(
+        samples=samples,
+        late_per_customer=late_per_customer,
+        late_per_sample=late_per_sample,
+        mean_lateness=mean_lateness,
+        max_lateness=max_lateness,
+        lateness_per_sample=lateness_per_sample,
+        total_latency=total_latency,
+        mean_start=mean_start,
+        std_start=std_start,
+        promise_kept=promise_kept,
+        q_start=q_start,
+    )
 
-    # Rows of `start` are position-major; report customers route by route.
+
+def _route_positions(plan: _Plan) -> tuple[IntArray, IntArray]:
+    """``(position along its route, route index in the solution)`` of each stop, position-major."""
+    n_stops = len(plan.stops)
     position = np.empty(n_stops, dtype=np.int64)
     route_col = np.empty(n_stops, dtype=np.int64)
     col = 0
@@ -518,6 +574,22 @@ def _collect(
         position[col : col + w] = k + 1
         route_col[col : col + w] = plan.route_ids[:w]
         col += w
+    return position, route_col
+
+
+def _customer_table(
+    data: ProblemData,
+    evaluation: Evaluation,
+    plan: _Plan,
+    stats: _StartStatistics,
+    ready: FloatArray,
+    due: FloatArray,
+    promised: FloatArray,
+    mean_idle: FloatArray,
+    qs: list[float],
+) -> dict[str, Any]:
+    """Columns of :attr:`SimulationResult.customers`, customers route by route."""
+    position, route_col = _route_positions(plan)
     order = np.lexsort((position, route_col))
     nominal_start = evaluation.nominal_service_start[plan.stops]
     customers: dict[str, Any] = {
@@ -528,35 +600,46 @@ def _collect(
         "due": due[order],
         "promised_start": promised[order],
         "nominal_start": nominal_start[order],
-        "mean_start": mean_start[order],
-        "std_start": std_start[order],
+        "mean_start": stats.mean_start[order],
+        "std_start": stats.std_start[order],
     }
-    for q, row in zip(qs, q_start):
+    for q, row in zip(qs, stats.q_start):
         customers[_qname("start_p", q)] = row[order]
-    customers["on_time_rate"] = 1.0 - late_per_customer[order] / samples
-    customers["mean_lateness"] = mean_lateness[order]
-    customers["max_lateness"] = max_lateness[order]
-    customers["mean_idle_time"] = wait_sum[order] / samples
+    customers["on_time_rate"] = 1.0 - stats.late_per_customer[order] / stats.samples
+    customers["mean_lateness"] = stats.mean_lateness[order]
+    customers["max_lateness"] = stats.max_lateness[order]
+    customers["mean_idle_time"] = mean_idle[order]
+    return customers
 
-    per_sample: dict[str, Any] = {
-        "total_latency": total_latency,
-        "idle_time": idle,
-        "late_customers": late_per_sample,
-        "total_lateness": lateness_per_sample,
-    }
-    if late_returns is not None:
-        per_sample["late_returns"] = late_returns
 
-    q_total = np.quantile(total_latency, qs) if qs else []
+def _distribution_name(distribution: str | pd.DataFrame | Mapping[tuple[int, int], Any]) -> str:
+    """``"empirical"`` for observed traversals, ``"given"`` for per-arc samples, else the distribution's name."""
+    if isinstance(distribution, pd.DataFrame):
+        return "empirical"
+    if isinstance(distribution, Mapping):
+        return "given"
+    return distribution
+
+
+def _summary(
+    evaluation: Evaluation,
+    plan: _Plan,
+    stats: _StartStatistics,
+    idle: FloatArray,
+    late_returns: IntArray | None,
+    qs: list[float],
+    distribution: str,
+) -> dict[str, Any]:
+    """:attr:`SimulationResult.summary`: on-time rates, latency distribution, idle time, lateness."""
+    samples, n_stops = stats.samples, len(plan.stops)
+    late_per_customer, late_per_sample, total_latency = (
+        stats.late_per_customer,
+        stats.late_per_sample,
+        stats.total_latency,
+    )
     summary: dict[str, Any] = {
         "samples": samples,
-        "distribution": (
-            "empirical"
-            if isinstance(distribution, pd.DataFrame)
-            else "given"
-            if isinstance(distribution, Mapping)
-            else distribution
-        ),
+        "distribution": distribution,
         "num_customers": n_stops,
         "num_routes": len(plan.routes),
         "on_time_rate": 1.0 - float(late_per_customer.sum()) / (samples * n_stops),
@@ -567,29 +650,20 @@ def _collect(
         "mean_latency": float(total_latency.mean()),
         "std_latency": float(total_latency.std()),
     }
+    q_total: FloatArray | list[float] = np.quantile(total_latency, qs) if qs else []
     for q, v in zip(qs, q_total):
         summary[_qname("p", q) + "_latency"] = float(v)
-    summary.update(
-        {
-            "max_latency": float(total_latency.max()),
-            "mean_idle_time": float(idle.mean()),
-            "mean_lateness": float(per_sample["total_lateness"].mean()),
-            "max_lateness": float(max_lateness.max()),
-            "worst_case_latency": evaluation.total_latency,
-            "nominal_latency": evaluation.nominal_total_latency,
-            "worst_case_feasible": evaluation.feasible,
-            "promise_kept_rate": promise_kept,
-        }
-    )
+    summary["max_latency"] = float(total_latency.max())
+    summary["mean_idle_time"] = float(idle.mean())
+    summary["mean_lateness"] = float(stats.lateness_per_sample.mean())
+    summary["max_lateness"] = float(stats.max_lateness.max())
+    summary["worst_case_latency"] = evaluation.total_latency
+    summary["nominal_latency"] = evaluation.nominal_total_latency
+    summary["worst_case_feasible"] = evaluation.feasible
+    summary["promise_kept_rate"] = stats.promise_kept
     if late_returns is not None:
         summary["late_returns"] = int(late_returns.sum())
-    return SimulationResult(
-        samples=samples,
-        distribution=str(summary["distribution"]),
-        customers=pd.DataFrame(customers),
-        per_sample=pd.DataFrame(per_sample),
-        summary=summary,
-    )
+    return summary
 
 
 def _qname(prefix: str, q: float) -> str:

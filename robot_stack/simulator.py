@@ -29,7 +29,7 @@ from rccvrptw import ProblemData, evaluate
 from rccvrptw.evaluate import Solution
 from robot_stack.errors import RobotStackError, SimulationError
 from robot_stack.map import Path, SiteMap
-from robot_stack.mission import Mission
+from robot_stack.mission import Leg, Mission
 from robot_stack.pedestrians import (
     LABELS,
     GoalSeekingWalker,
@@ -224,32 +224,12 @@ def drive(
     state = VehicleState(x0, y0, path.heading_at(0.0) if yaw is None else float(yaw), 0.0)
     length = path.length
     limit = cfg.timeout_factor * length / p.nav_speed + 60.0
-
-    vp = cfg.vmm_params
-    beta_of: list[float] = []
-    rough_of: list[float] = []
-    if cfg.vmm:
-        # The robot scans every metre; a scan depends on where on the path it is taken, not on
-        # the pose error, so all scans of the drive are drawn and assessed in one batch. The
-        # scan at s covers the cell [s + lookahead, s + lookahead + cell).
-        cells_ahead = round(vp.lookahead / vp.cell_size)
-        n_cells = math.floor(length / vp.cell_size) + 1
-        positions = (np.arange(n_cells, dtype=np.float64) - cells_ahead) * vp.cell_size
-        clouds = synthetic_scans(path, positions, rng, vp, grade=grade)
-        rough_arr, beta_arr = VibrationMonitor(vp).assess_batch(clouds, rng)
-        beta_of, rough_of = beta_arr.tolist(), rough_arr.tolist()
-
-    peds = PedestrianModule(walkers, classifier=cfg.classifier) if walkers else None
-    obs_steps = max(1, round(peds.observation_period / dt)) if peds else 1
-
-    cols: dict[str, list[float]] = {c: [] for c in _TRACE_COLUMNS if c != "vibration"}
     events: list[dict[str, Any]] = []
-    labels: list[dict[str, Any]] = []
+    ground = _GroundAhead(path, rng, cfg, grade, t0, events)
+    peds = _PedestrianWatch(walkers, cfg, path, t0, events) if walkers else None
+    cols: dict[str, list[float]] = {c: [] for c in _TRACE_COLUMNS if c != "vibration"}
     tau = 0.0
     s, seg = 0.0, 0
-    planned: FloatArray | None = None
-    stopped_before = False
-    beta_prev = 1.0
     k = 0
     while True:
         s, seg = path.project(state.x, state.y, seg)
@@ -261,59 +241,14 @@ def drive(
                 f"drive along {'-'.join(path.nodes) or 'path'}: not at the goal after {tau:.0f} s "
                 f"({length - s:.1f} m to go); blocked by a pedestrian?"
             )
-        cell = math.floor(s / vp.cell_size)
-        if cfg.vmm:
-            cell = min(cell, len(beta_of) - 1)
-            beta, rough = beta_of[cell], rough_of[cell]
-            if beta != beta_prev:
-                events.append({"t": t0 + tau, "kind": "vmm", "detail": f"beta {beta_prev:g} -> {beta:g}"})
-                beta_prev = beta
-        else:
-            beta, rough = 1.0, math.nan
-        speed_limit = p.nav_speed * eta * beta
-        stopped = False
-        if peds is not None:
-            if k % obs_steps == 0:
-                planned = None
-            if planned is None:
-
-                def plan_ahead(at: float = s) -> FloatArray:
-                    nonlocal planned
-                    planned = path.ahead(at, cfg.plan_horizon_m)
-                    return planned
-
-                upd = peds.update(tau, dt, (state.x, state.y), plan_ahead)
-            else:
-                upd = peds.update(tau, dt, (state.x, state.y), planned)
-            for ev in upd.events:
-                events.append(
-                    {"t": t0 + ev.t, "kind": "vocalizer", "detail": f"walker {ev.walker} {ev.label}: {ev.message}"}
-                )
-            for walker, lab, clearance in upd.labels:
-                wx, wy = peds.walkers[walker].position()
-                labels.append(
-                    {"t": t0 + tau + dt, "walker": walker, "label": lab, "clearance": clearance, "x": wx, "y": wy}
-                )
-            stopped = upd.stop
-            if stopped != stopped_before:
-                kind = "pedestrian_stop" if stopped else "pedestrian_resume"
-                events.append({"t": t0 + tau, "kind": kind, "detail": f"at s = {s:.1f} m"})
-                stopped_before = stopped
-        if stopped:
-            speed_limit = 0.0
+        beta, rough = ground.at(s, tau)
+        stopped = peds is not None and peds.observe(k, tau, dt, state, s)
+        speed_limit = 0.0 if stopped else p.nav_speed * eta * beta
         v_target, yaw_rate = pure_pursuit(state, path, s, speed_limit, p, dt)
         step(state, v_target, yaw_rate, dt, p)
         tau += dt
         k += 1
-        cols["t"].append(t0 + tau)
-        cols["x"].append(state.x)
-        cols["y"].append(state.y)
-        cols["yaw"].append(state.yaw)
-        cols["v"].append(state.v)
-        cols["beta"].append(beta)
-        cols["roughness"].append(rough)
-        cols["sigma"].append(path.sigma_at(s))
-        cols["stopped"].append(float(stopped))
+        _record(cols, t0 + tau, state, beta, rough, path.sigma_at(s), stopped)
     trace = pd.DataFrame(cols)
     trace["stopped"] = trace["stopped"].astype(bool)
     trace["vibration"] = cfg.vibration.sample(trace["v"].to_numpy(), trace["sigma"].to_numpy(), rng)
@@ -323,9 +258,116 @@ def drive(
         final_yaw=state.yaw,
         trace=trace,
         events=events,
-        labels=labels,
+        labels=peds.labels if peds else [],
         speed_efficiency=eta,
     )
+
+
+class _GroundAhead:
+    """The VMM's β and roughness along a drive's path; logs a ``vmm`` event when β changes.
+
+    The robot scans every metre; a scan depends on where on the path it is taken, not on the
+    pose error, so all scans of the drive are drawn and assessed in one batch. The scan at s
+    covers the cell [s + lookahead, s + lookahead + cell).
+    """
+
+    def __init__(
+        self,
+        path: Path,
+        rng: np.random.Generator,
+        cfg: SimulationConfig,
+        grade: tuple[float, float],
+        t0: float,
+        events: list[dict[str, Any]],
+    ) -> None:
+        self.vmm, self.vp, self.t0, self.events = cfg.vmm, cfg.vmm_params, t0, events
+        self.beta_prev = 1.0
+        self.beta_of: list[float] = []
+        self.rough_of: list[float] = []
+        if cfg.vmm:
+            vp = cfg.vmm_params
+            cells_ahead = round(vp.lookahead / vp.cell_size)
+            n_cells = math.floor(path.length / vp.cell_size) + 1
+            positions = (np.arange(n_cells, dtype=np.float64) - cells_ahead) * vp.cell_size
+            clouds = synthetic_scans(path, positions, rng, vp, grade=grade)
+            rough_arr, beta_arr = VibrationMonitor(vp).assess_batch(clouds, rng)
+            self.beta_of, self.rough_of = beta_arr.tolist(), rough_arr.tolist()
+
+    def at(self, s: float, tau: float) -> tuple[float, float]:
+        """``(β, roughness)`` at arc length ``s`` (``(1, nan)`` without the VMM), ``tau`` into the drive."""
+        if not self.vmm:
+            return 1.0, math.nan
+        cell = min(math.floor(s / self.vp.cell_size), len(self.beta_of) - 1)
+        beta, rough = self.beta_of[cell], self.rough_of[cell]
+        if beta != self.beta_prev:
+            self.events.append({"t": self.t0 + tau, "kind": "vmm", "detail": f"beta {self.beta_prev:g} -> {beta:g}"})
+            self.beta_prev = beta
+        return beta, rough
+
+
+class _PedestrianWatch:
+    """The pedestrian module during a drive: its events, labels and whether the robot must stop."""
+
+    def __init__(
+        self, walkers: Sequence[Walker], cfg: SimulationConfig, path: Path, t0: float, events: list[dict[str, Any]]
+    ) -> None:
+        self.module = PedestrianModule(walkers, classifier=cfg.classifier)
+        self.obs_steps = max(1, round(self.module.observation_period / cfg.dt))
+        self.path, self.horizon, self.t0, self.events = path, cfg.plan_horizon_m, t0, events
+        self.labels: list[dict[str, Any]] = []
+        self.planned: FloatArray | None = None
+        self.stopped_before = False
+
+    def observe(self, k: int, tau: float, dt: float, state: VehicleState, s: float) -> bool:
+        """Step ``k`` (``tau`` into the drive, at arc length ``s``): update, log, and whether to stop."""
+        if k % self.obs_steps == 0:
+            self.planned = None
+        if self.planned is None:
+
+            def plan_ahead(at: float = s) -> FloatArray:
+                planned = self.path.ahead(at, self.horizon)
+                self.planned = planned
+                return planned
+
+            upd = self.module.update(tau, dt, (state.x, state.y), plan_ahead)
+        else:
+            upd = self.module.update(tau, dt, (state.x, state.y), self.planned)
+        for ev in upd.events:
+            self.events.append(
+                {"t": self.t0 + ev.t, "kind": "vocalizer", "detail": f"walker {ev.walker} {ev.label}: {ev.message}"}
+            )
+        for walker, lab, clearance in upd.labels:
+            wx, wy = self.module.walkers[walker].position()
+            self.labels.append(
+                {"t": self.t0 + tau + dt, "walker": walker, "label": lab, "clearance": clearance, "x": wx, "y": wy}
+            )
+        stopped = upd.stop
+        if stopped != self.stopped_before:
+            kind = "pedestrian_stop" if stopped else "pedestrian_resume"
+            self.events.append({"t": self.t0 + tau, "kind": kind, "detail": f"at s = {s:.1f} m"})
+            self.stopped_before = stopped
+        return stopped
+
+
+def _record(
+    cols: dict[str, list[float]],
+    t: float,
+    state: VehicleState,
+    beta: float,
+    rough: float,
+    sigma: float,
+    stopped: bool,
+) -> None:
+    """Append one step to the trace columns."""
+    cols["t"].append(t)
+    cols["x"].append(state.x)
+    cols["y"].append(state.y)
+    cols["yaw"].append(state.yaw)
+    cols["v"].append(state.v)
+    cols["beta"].append(beta)
+    cols["roughness"].append(rough)
+    cols["sigma"].append(sigma)
+    cols["stopped"].append(float(stopped))
 
 
 @dataclass(frozen=True, eq=False)
@@ -427,103 +469,143 @@ def execute_missions(
     for route in plan.routes:
         for pos, c in enumerate(route.customers):
             promised[data.label(c)] = (float(route.service_start[pos]), float(route.nominal_service_start[pos]))
-    stops: list[dict[str, Any]] = []
-    legs: list[dict[str, Any]] = []
-    traces: list[pd.DataFrame] = []
-    events: list[dict[str, Any]] = []
-    labels: list[dict[str, Any]] = []
+    out = _ExecutionLog()
     for mission in missions:
-        robot = mission.robot
-        conveyor = Conveyor(cfg.conveyor)
-        missing = [c for c in mission.customers if c not in parcels]
-        if missing:
-            raise RobotStackError(f"robot {robot}: no parcel given for customer(s) {missing}")
-        conveyor.load([parcels[c] for c in mission.customers])
-        t = 0.0
-        yaw: float | None = None
-        events.append({"t": 0.0, "robot": robot, "kind": "depart", "detail": f"{len(mission.customers)} parcels"})
-        for k, leg in enumerate(mission.legs()):
-            path = site.path(leg.nodes)
-            rng = drive_rng(seed, STREAM_EXECUTION, robot, k)
-            walkers = (
-                crossing_walkers(path, rng, cfg.crossing_rate_per_100m, cfg.vehicle.nav_speed)
-                if cfg.pedestrians
-                else []
-            )
-            result = drive(path, rng, cfg, t0=t, yaw=yaw, walkers=walkers, grade=site.grade)
-            arrival = t + result.duration
-            i = data.index_of(site.label(leg.origin))
-            j = data.index_of(site.label(leg.destination))
-            nominal = float(data.travel_time[i, j])
-            eps = float(data.epsilon[i, j])
-            deviation = result.duration - nominal
-            legs.append(
-                {
-                    "robot": robot,
-                    "leg": k,
-                    "origin": site.label(leg.origin),
-                    "destination": site.label(leg.destination),
-                    "length_m": path.length,
-                    "travel_time": result.duration,
-                    "nominal": nominal,
-                    "epsilon": eps,
-                    "deviation": deviation,
-                    "within_epsilon": abs(deviation) <= eps + 1e-9,
-                    "pedestrians": len(walkers),
-                    "speed_efficiency": result.speed_efficiency,
-                }
-            )
-            trace = result.trace.assign(robot=robot, leg=k)
-            traces.append(trace)
-            for ev in result.events:
-                events.append({**ev, "robot": robot})
-            for row in result.labels:
-                labels.append({**row, "robot": robot, "leg": k})
-            events.append({"t": arrival, "robot": robot, "kind": "arrive", "detail": leg.destination})
-            t = arrival
-            yaw = result.final_yaw
-            if leg.customer is None:
-                continue
-            c = data.index_of(leg.customer)
-            ready, due = float(data.ready[c]), float(data.due[c])
-            start = max(arrival, ready)
-            if start > arrival:
-                events.append({"t": arrival, "robot": robot, "kind": "wait", "detail": f"{start - arrival:.1f} s"})
-            drop = conveyor.drop(leg.customer, rng)
-            events.append({"t": start, "robot": robot, "kind": "unload", "detail": f"customer {leg.customer}"})
-            depart = start + drop
-            planned, planned_nominal = promised[leg.customer]
-            stops.append(
-                {
-                    "robot": robot,
-                    "position": len([s for s in stops if s["robot"] == robot]) + 1,
-                    "customer": leg.customer,
-                    "node": leg.destination,
-                    "ready": ready,
-                    "due": due,
-                    "planned_service_start": planned,
-                    "nominal_service_start": planned_nominal,
-                    "arrival": arrival,
-                    "waiting": start - arrival,
-                    "service_start": start,
-                    "violation": max(0.0, start - due),
-                    "drop_s": drop,
-                    "departure": depart,
-                }
-            )
-            traces.append(_stationary(result.trace, robot, k, arrival, depart, cfg, rng))
-            t = depart
-        events.append({"t": t, "robot": robot, "kind": "finish", "detail": mission.start})
-    event_frame = pd.DataFrame(events, columns=["t", "robot", "kind", "detail"]).sort_values(
+        _execute_mission(site, data, mission, parcels, promised, seed, cfg, out)
+    event_frame = pd.DataFrame(out.events, columns=["t", "robot", "kind", "detail"]).sort_values(
         ["robot", "t"], kind="stable"
     )
     return Execution(
-        stops=pd.DataFrame(stops),
-        legs=pd.DataFrame(legs),
-        trace=pd.concat(traces, ignore_index=True) if traces else pd.DataFrame(columns=[*_TRACE_COLUMNS, "robot"]),
+        stops=pd.DataFrame(out.stops),
+        legs=pd.DataFrame(out.legs),
+        trace=(
+            pd.concat(out.traces, ignore_index=True) if out.traces else pd.DataFrame(columns=[*_TRACE_COLUMNS, "robot"])
+        ),
         events=event_frame.reset_index(drop=True),
-        labels=pd.DataFrame(labels, columns=["t", "robot", "leg", "walker", "label", "clearance", "x", "y"]),
+        labels=pd.DataFrame(out.labels, columns=["t", "robot", "leg", "walker", "label", "clearance", "x", "y"]),
     )
+
+
+@dataclass
+class _ExecutionLog:
+    """Rows gathered while executing missions (the frames of :class:`Execution`)."""
+
+    stops: list[dict[str, Any]] = field(default_factory=list)
+    legs: list[dict[str, Any]] = field(default_factory=list)
+    traces: list[pd.DataFrame] = field(default_factory=list)
+    events: list[dict[str, Any]] = field(default_factory=list)
+    labels: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _execute_mission(
+    site: SiteMap,
+    data: ProblemData,
+    mission: Mission,
+    parcels: Mapping[int, Parcel],
+    promised: Mapping[int, tuple[float, float]],
+    seed: int,
+    cfg: SimulationConfig,
+    out: _ExecutionLog,
+) -> None:
+    """Drive one robot's legs in turn, serving its customers; append what happened to ``out``."""
+    robot = mission.robot
+    conveyor = Conveyor(cfg.conveyor)
+    missing = [c for c in mission.customers if c not in parcels]
+    if missing:
+        raise RobotStackError(f"robot {robot}: no parcel given for customer(s) {missing}")
+    conveyor.load([parcels[c] for c in mission.customers])
+    t = 0.0
+    yaw: float | None = None
+    out.events.append({"t": 0.0, "robot": robot, "kind": "depart", "detail": f"{len(mission.customers)} parcels"})
+    for k, leg in enumerate(mission.legs()):
+        path = site.path(leg.nodes)
+        rng = drive_rng(seed, STREAM_EXECUTION, robot, k)
+        walkers = (
+            crossing_walkers(path, rng, cfg.crossing_rate_per_100m, cfg.vehicle.nav_speed) if cfg.pedestrians else []
+        )
+        result = drive(path, rng, cfg, t0=t, yaw=yaw, walkers=walkers, grade=site.grade)
+        arrival = t + result.duration
+        out.legs.append(_leg_row(site, data, robot, k, leg, path, result, len(walkers)))
+        out.traces.append(result.trace.assign(robot=robot, leg=k))
+        for ev in result.events:
+            out.events.append({**ev, "robot": robot})
+        for row in result.labels:
+            out.labels.append({**row, "robot": robot, "leg": k})
+        out.events.append({"t": arrival, "robot": robot, "kind": "arrive", "detail": leg.destination})
+        t = arrival
+        yaw = result.final_yaw
+        if leg.customer is None:
+            continue
+        t = _serve(data, robot, leg.customer, leg.destination, arrival, conveyor, promised, rng, out)
+        out.traces.append(_stationary(result.trace, robot, k, arrival, t, cfg, rng))
+    out.events.append({"t": t, "robot": robot, "kind": "finish", "detail": mission.start})
+
+
+def _leg_row(
+    site: SiteMap, data: ProblemData, robot: int, k: int, leg: Leg, path: Path, result: DriveLog, pedestrians: int
+) -> dict[str, Any]:
+    """The :attr:`Execution.legs` row of leg ``k``: its travel time against the nominal one and ``ε``."""
+    i = data.index_of(site.label(leg.origin))
+    j = data.index_of(site.label(leg.destination))
+    nominal = float(data.travel_time[i, j])
+    eps = float(data.epsilon[i, j])
+    deviation = result.duration - nominal
+    return {
+        "robot": robot,
+        "leg": k,
+        "origin": site.label(leg.origin),
+        "destination": site.label(leg.destination),
+        "length_m": path.length,
+        "travel_time": result.duration,
+        "nominal": nominal,
+        "epsilon": eps,
+        "deviation": deviation,
+        "within_epsilon": abs(deviation) <= eps + 1e-9,
+        "pedestrians": pedestrians,
+        "speed_efficiency": result.speed_efficiency,
+    }
+
+
+def _serve(
+    data: ProblemData,
+    robot: int,
+    customer: int,
+    node: str,
+    arrival: float,
+    conveyor: Conveyor,
+    promised: Mapping[int, tuple[float, float]],
+    rng: np.random.Generator,
+    out: _ExecutionLog,
+) -> float:
+    """Wait for ``customer``'s window, drop its parcel, log the stop; returns the departure time."""
+    c = data.index_of(customer)
+    ready, due = float(data.ready[c]), float(data.due[c])
+    start = max(arrival, ready)
+    if start > arrival:
+        out.events.append({"t": arrival, "robot": robot, "kind": "wait", "detail": f"{start - arrival:.1f} s"})
+    drop = conveyor.drop(customer, rng)
+    out.events.append({"t": start, "robot": robot, "kind": "unload", "detail": f"customer {customer}"})
+    depart = start + drop
+    planned, planned_nominal = promised[customer]
+    out.stops.append(
+        {
+            "robot": robot,
+            "position": len([s for s in out.stops if s["robot"] == robot]) + 1,
+            "customer": customer,
+            "node": node,
+            "ready": ready,
+            "due": due,
+            "planned_service_start": planned,
+            "nominal_service_start": planned_nominal,
+            "arrival": arrival,
+            "waiting": start - arrival,
+            "service_start": start,
+            "violation": max(0.0, start - due),
+            "drop_s": drop,
+            "departure": depart,
+        }
+    )
+    return depart
 
 
 def _stationary(

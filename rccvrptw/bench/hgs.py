@@ -32,6 +32,7 @@ from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
+from rccvrptw.schedule import tables
 
 __all__ = [
     "EXACT_PARTS",
@@ -343,11 +344,12 @@ def solve_ortools(data: ProblemData, time_limit: float, *, scale: float = 100.0)
         from ortools.constraint_solver import pywrapcp, routing_enums_pb2
     except ImportError:  # pragma: no cover - depends on the environment
         raise InputError("OR-Tools is not installed: pip install 'rccvrptw[bench]' (or pip install ortools)") from None
-    if data.budget not in (None, 0):
+    tab = tables(data, "worst")
+    if tab.layers > 0:
         raise InputError("solve_ortools: budget uncertainty is not supported; use the box (budget=None)")
     n, K = data.num_customers, data.num_vehicles
-    w = data.travel_time if data.budget == 0 else data.worst_travel_time
-    srv = data.service_time
+    w = tab.base  # one layer: d̄, or d̄ + ε for a box
+    srv = tab.service
     transit = np.ceil((w + srv[:, None]) * scale - 1e-9).astype(np.int64)
     if not data.return_to_depot:
         transit[:, 0] = 0

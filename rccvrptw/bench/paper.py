@@ -241,7 +241,7 @@ def _result_columns(result: Result) -> dict[str, Any]:
     if isinstance(info, MilpInfo):
         row.update(warm_start=info.warm_start, start_objective=info.warm_start_objective, arcs=info.size.arcs)
     elif isinstance(info, BpInfo):
-        row.update(warm_start=info.warm_start, start_objective=info.start_objective, arcs=info.arcs)
+        row.update(warm_start=info.warm_start, start_objective=info.warm_start_objective, arcs=info.arcs)
     return row
 
 

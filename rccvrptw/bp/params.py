@@ -111,7 +111,7 @@ class BpInfo:
         Arcs kept by the preprocessing (:func:`rccvrptw.arcs.eliminate_arcs`), depot arcs included.
     ng_size
         The ng-neighbourhood size used (``n``: elementary).
-    warm_start, start_objective
+    warm_start, warm_start_objective
         Where the initial plan came from and its objective (``None`` without one).
     """
 
@@ -129,4 +129,4 @@ class BpInfo:
     arcs: int
     ng_size: int
     warm_start: str = "none"
-    start_objective: float | None = None
+    warm_start_objective: float | None = None

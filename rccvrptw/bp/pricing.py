@@ -30,8 +30,6 @@ and pricing strategies for the vehicle routing problem.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit, objmode
 
@@ -80,20 +78,6 @@ def ng_neighbourhoods(time: np.ndarray, size: int) -> np.ndarray:
         for k in members:
             out[j, k // 64] |= np.uint64(1) << np.uint64(k % 64)
     return out
-
-
-class _Labels(NamedTuple):
-    """Label storage, one row per label: the node, the label it extends (``-1``: the depot), the
-    departure, load, reduced cost, latency so far, whether it is undominated, and its ng memory."""
-
-    node: np.ndarray
-    parent: np.ndarray
-    leave: np.ndarray
-    load: np.ndarray
-    cost: np.ndarray
-    latency: np.ndarray
-    alive: np.ndarray
-    memory: np.ndarray
 
 
 @njit(cache=True)
@@ -148,16 +132,18 @@ def price_routes(  # type: ignore[no-untyped-def]
         ``use_sets``.
     """
     n = tab.base.shape[0] - 1
-    labels = _new_labels(1024, ng.shape[1])
+    words = ng.shape[1]
+    node, parent, leaves, loads, costs, lats, alive, mem = _new_labels(1024, words)
     count = 0
     buckets = np.empty((n + 1, 64), dtype=np.int32)  # per-node lists of live labels
     bucket_len = np.zeros(n + 1, dtype=np.int64)
-    cand = np.empty(64, dtype=np.int32)  # closed routes of negative reduced cost (their last label)
+    cand = np.empty(64, dtype=np.int32)  # closed routes of negative reduced cost, by their last label
     cand_rc = np.empty(64, dtype=np.float64)
     ncand = 0
     min_rc = np.inf
     status = STATUS_COMPLETE
-    memory = np.zeros(ng.shape[1], dtype=np.uint64)
+    new_mem = np.zeros(words, dtype=np.uint64)
+    one = np.uint64(1)
     # one-layer departure buffers of the schedule algebra
     leave_in = np.empty(1, dtype=np.float64)
     leave_out = np.empty(1, dtype=np.float64)
@@ -166,7 +152,7 @@ def price_routes(  # type: ignore[no-untyped-def]
     k = -1  # the label being extended (-1: the depot)
     processed = 0
     while k < count and status == STATUS_COMPLETE:
-        if k >= 0 and not labels.alive[k]:
+        if k >= 0 and not alive[k]:
             k += 1
             continue
         if k >= 0:
@@ -174,10 +160,12 @@ def price_routes(  # type: ignore[no-untyped-def]
             if processed % _TIME_CHECK == 0 and _now() > deadline:
                 status = STATUS_TIME_LIMIT
                 break
-        i, leave0, load0, cost0, lat0 = _label_state(labels, k, depot_leave)
+        i, leave0, load0, cost0, lat0 = _label_state(node, leaves, loads, costs, lats, k, depot_leave)
         for j in range(1, n + 1):
-            if not _may_visit(allowed, labels.memory, k, i, j):
+            if j == i or not allowed[i, j]:
                 continue
+            if k >= 0 and (mem[k, j // 64] & (one << np.uint64(j % 64))):
+                continue  # j is in the label's memory
             q = load0 + tab.demand[j]
             if q > capacity + TOLERANCE:
                 continue
@@ -187,29 +175,38 @@ def price_routes(  # type: ignore[no-untyped-def]
                 continue
             leave = leave_out[0]
             c = cost0 + start - duals[j]
-            _ng_memory(labels.memory, k, ng, j, memory)
-            if _dominated(labels, buckets, bucket_len, j, leave, c, q, memory, use_sets):
+            _ng_memory(mem, k, ng, j, new_mem)
+            if _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):
                 continue
             if count >= max_labels:
                 status = STATUS_LABEL_LIMIT
                 break
-            labels, buckets = _push_label(labels, count, buckets, bucket_len, j, k, leave, q, c, lat0 + start, memory)
+            if count >= node.shape[0]:
+                node, parent, leaves, loads, costs, lats, alive, mem = _grow_labels(
+                    node, parent, leaves, loads, costs, lats, alive, mem, count
+                )
+            lab = count
             count += 1
-            closes, rc = _closing_cost(tab, allowed, leave_out, j, q, c, thresholds, penalties)
-            if not closes:
+            _store_label(
+                node, parent, leaves, loads, costs, lats, alive, mem, lab, j, k, leave, q, c, lat0 + start, new_mem
+            )
+            buckets = _list_label(buckets, bucket_len, j, lab)
+            if not allowed[j, 0] or return_lateness(tab, leave_out, j) > TOLERANCE:
                 continue
+            rc = _closing_cost(c, q, thresholds, penalties)
             if rc < min_rc:
                 min_rc = rc
             if rc < -NEGATIVE_REDUCED_COST:
-                cand, cand_rc, ncand = _add_candidate(cand, cand_rc, ncand, count - 1, rc)
+                cand, cand_rc, ncand = _add_candidate(cand, cand_rc, ncand, lab, rc)
         k += 1
-    return _best_routes(labels, cand[:ncand], cand_rc[:ncand], max_cols, status, min_rc, count)
+    return _best_routes(node, parent, lats, cand[:ncand], cand_rc[:ncand], max_cols, status, min_rc, count)
 
 
 @njit(cache=True)
 def _new_labels(size, words):  # type: ignore[no-untyped-def]
-    """Empty storage for ``size`` labels with memories of ``words`` 64-bit words."""
-    return _Labels(
+    """Storage for ``size`` labels: node, parent label (``-1``: the depot), departure, load, reduced
+    cost, latency so far, whether undominated, and ng memory (``words`` 64-bit words)."""
+    return (
         np.empty(size, dtype=np.int32),
         np.empty(size, dtype=np.int32),
         np.empty(size, dtype=np.float64),
@@ -222,55 +219,89 @@ def _new_labels(size, words):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _grow_labels(labels, count):  # type: ignore[no-untyped-def]
-    """The storage doubled, its first ``count`` labels kept."""
-    size = labels.node.shape[0] * 2
-    memory = np.zeros((size, labels.memory.shape[1]), dtype=np.uint64)
-    memory[:count] = labels.memory[:count]
-    return _Labels(
-        _grow(labels.node, size),
-        _grow(labels.parent, size),
-        _grow(labels.leave, size),
-        _grow(labels.load, size),
-        _grow(labels.cost, size),
-        _grow(labels.latency, size),
-        _grow(labels.alive, size),
-        memory,
+def _grow_labels(node, parent, leaves, loads, costs, lats, alive, mem, count):  # type: ignore[no-untyped-def]
+    """The label storage doubled, its first ``count`` labels kept."""
+    size = node.shape[0] * 2
+    mem2 = np.zeros((size, mem.shape[1]), dtype=np.uint64)
+    mem2[:count] = mem[:count]
+    return (
+        _grow(node, size),
+        _grow(parent, size),
+        _grow(leaves, size),
+        _grow(loads, size),
+        _grow(costs, size),
+        _grow(lats, size),
+        _grow(alive, size),
+        mem2,
     )
 
 
 @njit(cache=True)
-def _grow_buckets(buckets, bucket_len):  # type: ignore[no-untyped-def]
-    """The per-node lists with room doubled, their live entries kept."""
-    out = np.empty((buckets.shape[0], buckets.shape[1] * 2), dtype=np.int32)
-    for r in range(buckets.shape[0]):
-        for p in range(bucket_len[r]):
-            out[r, p] = buckets[r, p]
-    return out
+def _store_label(node, parent, leaves, loads, costs, lats, alive, mem, lab, j, k, leave, q, c, lat, new_mem):  # type: ignore[no-untyped-def]
+    """Write label ``lab``: at ``j``, extending label ``k``, with its resources and memory."""
+    node[lab] = j
+    parent[lab] = k
+    leaves[lab] = leave
+    loads[lab] = q
+    costs[lab] = c
+    lats[lab] = lat
+    alive[lab] = True
+    for w in range(new_mem.shape[0]):
+        mem[lab, w] = new_mem[w]
 
 
 @njit(cache=True)
-def _label_state(labels, k, depot_leave):  # type: ignore[no-untyped-def]
+def _list_label(buckets, bucket_len, j, lab):  # type: ignore[no-untyped-def]
+    """Append label ``lab`` to the live labels at ``j``; returns the (maybe grown) lists."""
+    if bucket_len[j] >= buckets.shape[1]:
+        grown = np.empty((buckets.shape[0], buckets.shape[1] * 2), dtype=np.int32)
+        for r in range(buckets.shape[0]):
+            for p in range(bucket_len[r]):
+                grown[r, p] = buckets[r, p]
+        buckets = grown
+    buckets[j, bucket_len[j]] = lab
+    bucket_len[j] += 1
+    return buckets
+
+
+@njit(cache=True)
+def _label_state(node, leaves, loads, costs, lats, k, depot_leave):  # type: ignore[no-untyped-def]
     """``(node, leave, load, cost, latency)`` of label ``k`` (``-1``: the empty route at the depot)."""
     if k < 0:
         return 0, depot_leave[0], 0.0, 0.0, 0.0
-    return labels.node[k], labels.leave[k], labels.load[k], labels.cost[k], labels.latency[k]
+    return node[k], leaves[k], loads[k], costs[k], lats[k]
 
 
 @njit(cache=True)
-def _may_visit(allowed, memory, k, i, j):  # type: ignore[no-untyped-def]
-    """Arc ``i → j`` is allowed and ``j`` is not in the memory of label ``k``."""
-    if j == i or not allowed[i, j]:
-        return False
-    return k < 0 or not (memory[k, j // 64] & (np.uint64(1) << np.uint64(j % 64)))
-
-
-@njit(cache=True)
-def _ng_memory(memory, k, ng, j, out):  # type: ignore[no-untyped-def]
-    """Write into ``out`` the memory after extending label ``k`` to ``j``: ``(M_k ∩ N(j)) ∪ {j}``."""
+def _ng_memory(mem, k, ng, j, out):  # type: ignore[no-untyped-def]
+    """Write into ``out`` the memory of label ``k`` extended to ``j``: ``(M_k ∩ N(j)) ∪ {j}``."""
     for w in range(out.shape[0]):
-        out[w] = (memory[k, w] if k >= 0 else np.uint64(0)) & ng[j, w]
+        out[w] = (mem[k, w] if k >= 0 else np.uint64(0)) & ng[j, w]
     out[j // 64] |= np.uint64(1) << np.uint64(j % 64)
+
+
+@njit(cache=True)
+def _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):  # type: ignore[no-untyped-def]
+    """Whether a live label at ``j`` dominates the new one ``(leave, c, q, new_mem)``.
+
+    Drops (marks dead and unlists) the labels at ``j`` the new one dominates, until it is
+    found dominated; the memories are compared only with ``use_sets``.
+    """
+    dominated = False
+    write = 0
+    for p in range(bucket_len[j]):
+        b = buckets[j, p]
+        if not dominated:
+            if leaves[b] <= leave and costs[b] <= c and loads[b] <= q:
+                dominated = not use_sets or _row_within(mem, b, new_mem)
+            if not dominated and leave <= leaves[b] and c <= costs[b] and q <= loads[b]:  # noqa: SIM102
+                if not use_sets or _within_row(new_mem, mem, b):
+                    alive[b] = False
+                    continue
+        buckets[j, write] = b
+        write += 1
+    bucket_len[j] = write
+    return dominated
 
 
 @njit(cache=True)
@@ -292,69 +323,13 @@ def _within_row(other, rows, b):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _covers(leave_a, cost_a, load_a, leave_b, cost_b, load_b):  # type: ignore[no-untyped-def]
-    """Resources ``a`` are no larger than resources ``b``."""
-    return leave_a <= leave_b and cost_a <= cost_b and load_a <= load_b
-
-
-@njit(cache=True)
-def _dominated(labels, buckets, bucket_len, j, leave, cost, load, memory, use_sets):  # type: ignore[no-untyped-def]
-    """Whether a live label at ``j`` dominates the new one; drops the labels at ``j`` it dominates.
-
-    Once the new label is found dominated, the remaining labels are kept unchecked.
-    """
-    leaves, costs, loads, memories = labels.leave, labels.cost, labels.load, labels.memory
-    dominated = False
-    write = 0
-    for p in range(bucket_len[j]):
-        b = buckets[j, p]
-        if not dominated:
-            if leaves[b] <= leave and costs[b] <= cost and loads[b] <= load:
-                dominated = not use_sets or _row_within(memories, b, memory)
-            if not dominated and _covers(leave, cost, load, leaves[b], costs[b], loads[b]):
-                if not use_sets or _within_row(memory, memories, b):
-                    labels.alive[b] = False
-                    continue
-        buckets[j, write] = b
-        write += 1
-    bucket_len[j] = write
-    return dominated
-
-
-@njit(cache=True)
-def _push_label(labels, lab, buckets, bucket_len, j, parent, leave, load, cost, latency, memory):  # type: ignore[no-untyped-def]
-    """Store label ``lab`` at ``j`` and list it at ``j``; returns the (maybe grown) storage and lists."""
-    if lab >= labels.node.shape[0]:
-        labels = _grow_labels(labels, lab)
-    labels.node[lab] = j
-    labels.parent[lab] = parent
-    labels.leave[lab] = leave
-    labels.load[lab] = load
-    labels.cost[lab] = cost
-    labels.latency[lab] = latency
-    labels.alive[lab] = True
-    for w in range(memory.shape[0]):
-        labels.memory[lab, w] = memory[w]
-    if bucket_len[j] >= buckets.shape[1]:
-        buckets = _grow_buckets(buckets, bucket_len)
-    buckets[j, bucket_len[j]] = lab
-    bucket_len[j] += 1
-    return labels, buckets
-
-
-@njit(cache=True)
-def _closing_cost(tab, allowed, leave, j, load, cost, thresholds, penalties):  # type: ignore[no-untyped-def]
-    """``(closes, reduced cost)`` of the route ending at ``j`` after leaving it at ``leave``.
-
-    ``closes`` is false when the route may not end at ``j`` or returns late to the depot.
-    """
-    if not allowed[j, 0] or return_lateness(tab, leave, j) > TOLERANCE:
-        return False, cost
-    rc = cost
+def _closing_cost(c, q, thresholds, penalties):  # type: ignore[no-untyped-def]
+    """Reduced cost of closing a route of reduced cost ``c`` so far and load ``q``."""
+    rc = c
     for t in range(thresholds.shape[0]):
-        if load > thresholds[t] + TOLERANCE:
+        if q > thresholds[t] + TOLERANCE:
             rc += penalties[t]
-    return True, rc
+    return rc
 
 
 @njit(cache=True)
@@ -369,13 +344,13 @@ def _add_candidate(cand, cand_rc, ncand, lab, rc):  # type: ignore[no-untyped-de
 
 
 @njit(cache=True)
-def _best_routes(labels, cand, cand_rc, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
+def _best_routes(node, parent, lats, cand, cand_rc, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
     """The ``max_cols`` candidates of least reduced cost, traced back through their parents."""
     order = np.argsort(cand_rc)
     m = min(max_cols, cand.shape[0])
     lengths = np.zeros(m, dtype=np.int32)
     for r in range(m):
-        lengths[r] = _route_length(labels.parent, cand[order[r]])
+        lengths[r] = _route_length(parent, cand[order[r]])
     width = 1
     for r in range(m):
         width = max(width, lengths[r])
@@ -385,8 +360,8 @@ def _best_routes(labels, cand, cand_rc, max_cols, status, min_rc, count):  # typ
     for r in range(m):
         lab = cand[order[r]]
         rcs[r] = cand_rc[order[r]]
-        latencies[r] = labels.latency[lab]
-        _trace_route(labels, lab, routes[r], lengths[r])
+        latencies[r] = lats[lab]
+        _trace_route(node, parent, lab, routes[r], lengths[r])
     return status, routes, lengths, rcs, latencies, min_rc, count
 
 
@@ -401,13 +376,13 @@ def _route_length(parent, lab):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _trace_route(labels, lab, out, length):  # type: ignore[no-untyped-def]
+def _trace_route(node, parent, lab, out, length):  # type: ignore[no-untyped-def]
     """Write into ``out[:length]`` the customers of the route ending with label ``lab``, in order."""
     p = length - 1
     while lab >= 0:
-        out[p] = labels.node[lab]
+        out[p] = node[lab]
         p -= 1
-        lab = labels.parent[lab]
+        lab = parent[lab]
 
 
 @njit(cache=True)

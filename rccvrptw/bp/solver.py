@@ -109,7 +109,7 @@ def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -
         arcs=int(m.base_allowed.sum()),
         ng_size=m.ng_size,
         warm_start=ctx.warm_start,
-        start_objective=start_objective,
+        warm_start_objective=start_objective,
     )
 
 

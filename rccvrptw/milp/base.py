@@ -274,6 +274,11 @@ def solve_built(
         return _incumbent_result(data, built, raw, common)
     if start is not None and raw.status != "error":
         return _start_result(data, built, raw, start, common)
+    return _no_plan_result(raw, time_limit, common)
+
+
+def _no_plan_result(raw: RawSolve, time_limit: float | None, common: dict[str, Any]) -> Result:
+    """The solver stopped without a plan and no MIP start stands in: infeasible, no solution or an error."""
     status: Status = raw.status if raw.status in ("infeasible", "no_solution", "error") else "no_solution"
     msg = {
         "infeasible": "the solver proved that no plan meets every window and capacity",

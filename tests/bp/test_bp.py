@@ -181,7 +181,7 @@ def test_result_info(rc_207_4: ProblemData) -> None:
     assert info.nodes >= 1 and info.columns >= rc_207_4.num_customers
     assert info.root_bound is not None and info.root_bound <= res.cost() + 1e-6
     assert info.pricing_calls >= 2 and info.lp_solves >= 1 and info.labels > 0
-    assert info.warm_start == "none" and info.start_objective is None
+    assert info.warm_start == "none" and info.warm_start_objective is None
     lowers = [lb for _, lb, _ in info.bound_history]
     assert lowers == sorted(lowers)
     assert info.bound_history[-1][1] == pytest.approx(res.cost())
@@ -194,7 +194,7 @@ def test_initial_solution_is_reported(rc_207_4: ProblemData) -> None:
     res = solve_bp(rc_207_4, initial_solution=start)
     assert res.status == "optimal"
     assert res.info.warm_start == "given"
-    assert res.info.start_objective >= res.cost() - 1e-9
+    assert res.info.warm_start_objective >= res.cost() - 1e-9
 
 
 def test_infeasible_without_screening_reason() -> None:
