@@ -16,7 +16,7 @@ from numba import njit
 
 from rccvrptw.schedule import TOLERANCE
 
-__all__ = ["TOLERANCE", "advance", "arrive_top", "depart", "return_lateness", "route_latency", "route_times"]
+__all__ = ["TOLERANCE", "advance", "depart", "return_lateness", "route_latency", "route_times"]
 
 
 @njit(cache=True)
@@ -26,54 +26,66 @@ def depart(tab, leave):  # type: ignore[no-untyped-def]
         leave[g] = tab.service[0]
 
 
-@njit(cache=True)
-def _arrival(tab, leave, i, j, g):  # type: ignore[no-untyped-def]
-    if g == tab.layers and tab.absorbing:
-        return leave[g] + tab.deviated[i, j]
-    a = leave[g] + tab.base[i, j]
-    if g > 0:
-        a2 = leave[g - 1] + tab.deviated[i, j]
-        if a2 > a:
-            a = a2
-    return a
+# The arrival rule of the top layer is written out in ``advance`` and ``return_lateness``
+# rather than shared by a helper: numba does not fold a nested call that takes the tables
+# into its caller, and the call then costs about ten times the arithmetic (measured).
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance(tab, i, j, leave_in, leave_out, warp):  # type: ignore[no-untyped-def]
     """Serve ``j`` after ``i``; writes the departures from ``j``; returns (worst start, lateness).
 
-    With ``warp`` a late layer is sent back to ``due[j]`` (time warp).
+    With ``warp`` a late layer is sent back to ``due[j]`` (time warp). The top layer is done
+    first (it alone may be absorbing), then the others from the top down, so that
+    ``leave_out`` may alias ``leave_in``. Inlined into its callers.
     """
     r = tab.ready[j]
     u = tab.due[j]
     s_j = tab.service[j]
-    top_arr = 0.0
-    top_start = 0.0
-    for g in range(tab.layers, -1, -1):
-        a = _arrival(tab, leave_in, i, j, g)
+    b = tab.base[i, j]
+    e = tab.deviated[i, j]
+    top = tab.layers
+    if tab.absorbing:
+        top_arr = leave_in[top] + e
+    else:
+        top_arr = leave_in[top] + b
+        if top > 0:
+            a2 = leave_in[top - 1] + e
+            if a2 > top_arr:
+                top_arr = a2
+    s = top_arr if top_arr > r else r
+    if warp and s > u:
+        s = u
+    top_start = s
+    leave_out[top] = s + s_j
+    for g in range(top - 1, -1, -1):
+        a = leave_in[g] + b
+        if g > 0:
+            a2 = leave_in[g - 1] + e
+            if a2 > a:
+                a = a2
         s = a if a > r else r
         if warp and s > u:
             s = u
-        if g == tab.layers:
-            top_arr = a
-            top_start = s
         leave_out[g] = s + s_j
     late = top_arr - u if top_arr > u else 0.0
     return top_start, late
 
 
-@njit(cache=True)
-def arrive_top(tab, leave, i, j):  # type: ignore[no-untyped-def]
-    """Worst-case arrival at ``j`` after leaving ``i`` (``j = 0``: the return)."""
-    return _arrival(tab, leave, i, j, tab.layers)
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def return_lateness(tab, leave, i):  # type: ignore[no-untyped-def]
     """Lateness of the worst-case return after leaving ``i`` (0 for a free return)."""
     if not tab.return_to_depot:
         return 0.0
-    back = _arrival(tab, leave, i, 0, tab.layers)
+    top = tab.layers
+    if tab.absorbing:
+        back = leave[top] + tab.deviated[i, 0]
+    else:
+        back = leave[top] + tab.base[i, 0]
+        if top > 0:
+            b2 = leave[top - 1] + tab.deviated[i, 0]
+            if b2 > back:
+                back = b2
     return back - tab.horizon if back > tab.horizon else 0.0
 
 
