@@ -35,6 +35,9 @@ __all__ = [
     "verified",
 ]
 
+#: Relative tolerance between a solver's claimed objective and the evaluator's.
+OBJECTIVE_RTOL = 1e-6
+
 #: The schedule algebra's tolerance (:data:`rccvrptw.schedule.TOLERANCE`), under its old name.
 FEASIBILITY_TOL = TOLERANCE
 
@@ -353,7 +356,7 @@ def verified(
 
     The one policy for every method: the plan must be feasible (unless ``feasible=False``,
     for heuristics that may return their best infeasible plan) and the solver's claimed
-    objective must match the evaluator's to a relative ``1e-6``; otherwise it is a bug and
+    objective must match the evaluator's to a relative :data:`OBJECTIVE_RTOL`; otherwise it is a bug and
     :class:`~rccvrptw.errors.EvaluationMismatchError` is raised.
     """
     ev = evaluate(data, solution)
@@ -361,6 +364,6 @@ def verified(
         raise EvaluationMismatchError(f"{source} returned a plan the evaluator rejects: {'; '.join(ev.reasons)}")
     if claimed is not None and ev.feasible:
         obj = ev.total_latency
-        if not abs(claimed - obj) <= 1e-6 * max(1.0, abs(obj)):
+        if not abs(claimed - obj) <= OBJECTIVE_RTOL * max(1.0, abs(obj)):
             raise EvaluationMismatchError(f"{source} claims objective {claimed!r}, the evaluator says {obj!r}")
     return ev

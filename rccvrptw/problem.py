@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rccvrptw.errors import InputError
+from rccvrptw.schedule import TOLERANCE
 from rccvrptw.uncertainty import Box, Budget, Nominal, UncertaintySet, from_fields
 
 __all__ = ["ProblemData"]
@@ -228,7 +229,7 @@ class ProblemData:
             k = int(np.argmax(~np.isfinite(cap) | (cap <= 0)))
             raise InputError(f"capacity: vehicle {k} has capacity {cap[k]:g} (must be a positive finite number)")
         max_cap = float(cap.max())
-        over = np.flatnonzero(demand > max_cap + 1e-9)
+        over = np.flatnonzero(demand > max_cap + TOLERANCE)
         if over.size:
             i = int(over[0])
             raise InputError(

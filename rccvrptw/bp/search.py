@@ -27,7 +27,7 @@ from rccvrptw.bp.pricing import STATUS_COMPLETE
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import TOLERANCE
+from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
 
 __all__ = ["BranchAndPrice", "SearchStatus"]
 
@@ -35,8 +35,6 @@ log = logging.getLogger("rccvrptw.bp")
 
 #: LP values closer than this to an integer are integral (route counts, arc flows).
 INTEGRALITY_TOL = 1e-6
-#: A plan replaces the incumbent when it is cheaper by more than this.
-IMPROVEMENT = 1e-9
 #: Absolute floor of the pruning gap (a node is pruned when it cannot improve by more).
 ABSOLUTE_GAP = 1e-9
 #: Least bound gain credited to a strong-branching child, and the cap of one gain.
