@@ -152,8 +152,11 @@ def solve(
             runtime_s=time.perf_counter() - t0,
             message="; ".join(screened),
         )
+    # The clock of the time limit starts once the method is loaded (importing a solver is
+    # setup, like compiling its kernels): the warm start counts, the import does not.
+    t_limit = time.perf_counter()
     start, label = _initial_plan(data, chosen, method_params, warm_start, initial_solution, time_limit)
-    remaining = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))
+    remaining = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t_limit))
     ctx = Context.starting_now(remaining, initial_solution=start, warm_start=label, stop=stop, display=display)
     result = chosen.run(data, method_params, ctx)
     if result.solution is not None and result.evaluation is None:

@@ -23,11 +23,12 @@ from rccvrptw.hgs.population import Individual, Population
 from rccvrptw.hgs.search import SearchMethod, Split, constructed
 from rccvrptw.hgs.statistics import IterationRecord, Statistics
 from rccvrptw.methods import StoppingCriterion
+from rccvrptw.schedule import IMPROVEMENT
 
 __all__ = ["GeneticAlgorithm", "RunResult"]
 
 #: A feasible plan replaces the best one when it is shorter by more than this share.
-BETTER = 1e-9
+BETTER = IMPROVEMENT
 
 
 @dataclass(frozen=True, eq=False)

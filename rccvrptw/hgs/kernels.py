@@ -22,10 +22,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from rccvrptw.schedule import IMPROVEMENT
 from rccvrptw.schedule_jit import advance, depart, return_lateness, route_times
 
 __all__ = [
-    "IMPROVEMENT",
     "eval_move",
     "load_state",
     "local_search",
@@ -37,9 +37,8 @@ __all__ = [
     "store_state",
 ]
 
-#: A move is applied when it lowers the penalised cost by more than this share of it
-#: (``IMPROVEMENT · (1 + |cost|)``); this guards against cycling on rounding noise.
-IMPROVEMENT = 1e-9
+# A move is applied when it lowers the penalised cost by more than
+# ``IMPROVEMENT · (1 + |cost|)`` (the library's one improvement threshold, made relative).
 
 
 @njit(cache=True)
@@ -180,98 +179,110 @@ def ox_crossover(p1, p2, a, b, out):  # type: ignore[no-untyped-def]
 # ---------------------------------------------------------------------- route state
 
 
+# The state's arrays are taken out of the tuples once at the top of each function below and
+# indexed directly: a nested call taking a tuple (or an array view) costs more than the
+# arithmetic of a step (``rccvrptw.schedule_jit``).
+
+
 @njit(cache=True)
 def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
     """Recompute the prefix data of route ``r``."""
     tab = inst.tab
+    routes, leave, latency, warp, load = st.routes, st.leave, st.latency, st.warp, st.load
+    route_of, position, return_warp = st.route_of, st.position, st.return_warp
+    demand = tab.demand
     L = st.length[r]
-    depart(tab, st.leave[r, 0])
-    st.routes[r, 0] = 0
-    st.latency[r, 0] = 0.0
-    st.warp[r, 0] = 0.0
-    st.load[r, 0] = 0.0
+    depart(tab, leave[r, 0])
+    routes[r, 0] = 0
+    latency[r, 0] = 0.0
+    warp[r, 0] = 0.0
+    load[r, 0] = 0.0
     prev = 0
     for p in range(1, L + 1):
-        v = st.routes[r, p]
-        s, w = advance(tab, prev, v, st.leave[r, p - 1], st.leave[r, p], True)
-        st.latency[r, p] = st.latency[r, p - 1] + s
-        st.warp[r, p] = st.warp[r, p - 1] + w
-        st.load[r, p] = st.load[r, p - 1] + tab.demand[v]
-        st.route_of[v] = r
-        st.position[v] = p
+        v = routes[r, p]
+        s, w = advance(tab, prev, v, leave[r, p - 1], leave[r, p], True)
+        latency[r, p] = latency[r, p - 1] + s
+        warp[r, p] = warp[r, p - 1] + w
+        load[r, p] = load[r, p - 1] + demand[v]
+        route_of[v] = r
+        position[v] = p
         prev = v
-    st.return_warp[r] = return_lateness(tab, st.leave[r, L], prev) if L > 0 else 0.0
+    return_warp[r] = return_lateness(tab, leave[r, L], prev) if L > 0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
     L = st.length[r]
     return _penalised(st.latency[r, L], st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen)
 
 
 @njit(cache=True)
-def _same_layers(buf, stored):  # type: ignore[no-untyped-def]
-    for g in range(buf.shape[0]):  # noqa: SIM110 -- a plain loop compiles to the early exit
-        if buf[g] != stored[g]:
-            return False
-    return True
-
-
-@njit(cache=True)
 def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of route ``r`` rewritten as ``r[1..i] + ins[:nins] + r[j..L]``."""
     tab = inst.tab
+    demand = tab.demand
+    routes, leave, latency, warp_at, load_at = st.routes, st.leave, st.latency, st.warp, st.load
+    width = buf.shape[0]
     L = st.length[r]
-    buf[:] = st.leave[r, i]
-    lat = st.latency[r, i]
-    warp = st.warp[r, i]
-    load = st.load[r, i]
-    prev = st.routes[r, i]
+    capacity = inst.capacity[r]
+    return_warp = st.return_warp[r]
+    for g in range(width):
+        buf[g] = leave[r, i, g]
+    lat = latency[r, i]
+    warp = warp_at[r, i]
+    load = load_at[r, i]
+    prev = routes[r, i]
     for t in range(nins):
         v = ins[t]
         s, w = advance(tab, prev, v, buf, buf, True)
         lat += s
         warp += w
-        load += tab.demand[v]
+        load += demand[v]
         prev = v
     if j <= L:
-        load += st.load[r, L] - st.load[r, j - 1]
+        load += load_at[r, L] - load_at[r, j - 1]
     for p in range(j, L + 1):
-        v = st.routes[r, p]
+        v = routes[r, p]
         s, w = advance(tab, prev, v, buf, buf, True)
         lat += s
         warp += w
         prev = v
-        if _same_layers(buf, st.leave[r, p]):
+        same = True
+        for g in range(width):
+            if buf[g] != leave[r, p, g]:
+                same = False
+                break
+        if same:
             # Departures re-synchronised: the stored rest of the route is unchanged.
-            lat += st.latency[r, L] - st.latency[r, p]
-            warp += st.warp[r, L] - st.warp[r, p] + st.return_warp[r]
-            return _penalised(lat, warp, load, inst.capacity[r], pen)
+            lat += latency[r, L] - latency[r, p]
+            warp += warp_at[r, L] - warp_at[r, p] + return_warp
+            return _penalised(lat, warp, load, capacity, pen)
     if prev != 0:
         warp += return_lateness(tab, buf, prev)
-    return _penalised(lat, warp, load, inst.capacity[r], pen)
+    return _penalised(lat, warp, load, capacity, pen)
 
 
 @njit(cache=True)
 def _apply_mod(inst, st, ws, r, i, ins, nins, j):  # type: ignore[no-untyped-def]
     """Rewrite route ``r`` as ``r[1..i] + ins[:nins] + r[j..L]`` and refresh its prefix data."""
     tmp = ws.scratch
+    routes = st.routes
+    ws.modified[r] = ws.counters[0]
     L = st.length[r]
     m = 0
     for p in range(1, i + 1):
-        tmp[m] = st.routes[r, p]
+        tmp[m] = routes[r, p]
         m += 1
     for t in range(nins):
         tmp[m] = ins[t]
         m += 1
     for p in range(j, L + 1):
-        tmp[m] = st.routes[r, p]
+        tmp[m] = routes[r, p]
         m += 1
     for t in range(m):
-        st.routes[r, t + 1] = tmp[t]
+        routes[r, t + 1] = tmp[t]
     st.length[r] = m
     _update_route(inst, st, r)
-    ws.modified[r] = ws.counters[0]
 
 
 @njit(cache=True)
@@ -284,11 +295,12 @@ def eval_move(inst, st, r, i, ins, j, pen):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def load_state(inst, st, tour, rlen):  # type: ignore[no-untyped-def]
     """Fill the route state from a tour cut into consecutive routes of lengths ``rlen``."""
+    routes, length = st.routes, st.length
     m = 0
     for r in range(rlen.shape[0]):
-        st.length[r] = rlen[r]
+        length[r] = rlen[r]
         for p in range(1, rlen[r] + 1):
-            st.routes[r, p] = tour[m]
+            routes[r, p] = tour[m]
             m += 1
         _update_route(inst, st, r)
 
@@ -296,25 +308,28 @@ def load_state(inst, st, tour, rlen):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def store_state(st, tour, rlen_out):  # type: ignore[no-untyped-def]
     """Write the routes back as a tour and route lengths."""
+    routes, length = st.routes, st.length
     m = 0
-    for r in range(st.length.shape[0]):
-        rlen_out[r] = st.length[r]
-        for p in range(1, st.length[r] + 1):
-            tour[m] = st.routes[r, p]
+    for r in range(length.shape[0]):
+        rlen_out[r] = length[r]
+        for p in range(1, length[r] + 1):
+            tour[m] = routes[r, p]
             m += 1
 
 
 @njit(cache=True)
 def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
     """(latency, warp, capacity excess, penalised cost) of the whole state."""
+    length, latency, warp_at, load, return_warp = st.length, st.latency, st.warp, st.load, st.return_warp
+    capacity = inst.capacity
     lat = 0.0
     warp = 0.0
     exc = 0.0
-    for r in range(st.length.shape[0]):
-        L = st.length[r]
-        lat += st.latency[r, L]
-        warp += st.warp[r, L] + st.return_warp[r]
-        e = st.load[r, L] - inst.capacity[r]
+    for r in range(length.shape[0]):
+        L = length[r]
+        lat += latency[r, L]
+        warp += warp_at[r, L] + return_warp[r]
+        e = load[r, L] - capacity[r]
         if e > 0.0:
             exc += e
     return lat, warp, exc, lat + pen.time_warp * warp + pen.capacity * exc
@@ -323,7 +338,7 @@ def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
 # ---------------------------------------------------------------------- moves
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _try_two(inst, st, ws, pen, ru, iu, insu, nu, ju, rv, iv, insv, nv, jv):  # type: ignore[no-untyped-def]
     """Evaluate a two-route rewrite and apply it when it improves the penalised cost."""
     cnt = ws.counters
@@ -347,13 +362,14 @@ def _try_two(inst, st, ws, pen, ru, iu, insu, nu, ju, rv, iv, insv, nv, jv):  # 
 @njit(cache=True)
 def _try_seq(inst, st, ws, pen, r, seq, L):  # type: ignore[no-untyped-def]
     """Evaluate route ``r`` replaced by ``seq[1..L]`` (same length) and apply if improving."""
+    routes = st.routes
     lo = 1
-    while lo <= L and seq[lo] == st.routes[r, lo]:
+    while lo <= L and seq[lo] == routes[r, lo]:
         lo += 1
     if lo > L:
         return False
     hi = L
-    while seq[hi] == st.routes[r, hi]:
+    while seq[hi] == routes[r, hi]:
         hi -= 1
     c = _route_cost(inst, st, r, pen)
     ins = seq[lo : hi + 1]
@@ -366,7 +382,7 @@ def _try_seq(inst, st, ws, pen, r, seq, L):  # type: ignore[no-untyped-def]
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _relocations(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
     """Move ``u = ru[pu]``, ``(u, x)`` or ``(x, u)`` after position ``pv`` of route ``rv``."""
     insa, insb = ws.first, ws.second
@@ -396,7 +412,7 @@ def _relocations(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _swaps(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
     """Swap ``u ↔ v``, ``(u, x) ↔ v`` and ``(u, x) ↔ (v, y)`` between routes (``pv ≥ 1``)."""
     insa, insb = ws.first, ws.second
@@ -422,28 +438,29 @@ def _swaps(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
     return _try_two(inst, st, ws, pen, ru, pu - 1, insa, 2, pu + 2, rv, pv - 1, insb, 2, pv + 2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _two_opt_star(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
     """Exchange the tails after ``u`` and after position ``pv``, in both orientations."""
     insa, insb = ws.first, ws.second
+    routes = st.routes
     Lu = st.length[ru]
     Lv = st.length[rv]
     # ru[..u] + rv[v+1..], rv[..v] + ru[u+1..].
     na = Lv - pv
     for t in range(na):
-        insa[t] = st.routes[rv, pv + 1 + t]
+        insa[t] = routes[rv, pv + 1 + t]
     nb = Lu - pu
     for t in range(nb):
-        insb[t] = st.routes[ru, pu + 1 + t]
+        insb[t] = routes[ru, pu + 1 + t]
     if (na > 0 or nb > 0) and _try_two(inst, st, ws, pen, ru, pu, insa, na, Lu + 1, rv, pv, insb, nb, Lv + 1):
         return True
     if pv < 1:
         return False
     # ru[..u] + reversed(rv[1..v]), reversed(ru[u+1..]) + rv[v+1..].
     for t in range(pv):
-        insa[t] = st.routes[rv, pv - t]
+        insa[t] = routes[rv, pv - t]
     for t in range(nb):
-        insb[t] = st.routes[ru, Lu - t]
+        insb[t] = routes[ru, Lu - t]
     return _try_two(inst, st, ws, pen, ru, pu, insa, pv, Lu + 1, rv, 0, insb, nb, pv + 1)
 
 
@@ -458,26 +475,25 @@ def _inter(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _relocated(st, r, pu, pv, variant, seq):  # type: ignore[no-untyped-def]
+def _relocated(routes, L, r, pu, pv, variant, seq):  # type: ignore[no-untyped-def]
     """Route ``r`` with block (u), (u, x) or (x, u) (``variant`` 0, 1, 2) moved after position ``pv``."""
-    L = st.length[r]
     blen = 1 if variant == 0 else 2
-    u = st.routes[r, pu]
+    u = routes[r, pu]
     m = 1
     for p in range(0, L + 1):
         if p >= 1:
             if pu <= p < pu + blen:
                 continue
-            seq[m] = st.routes[r, p]
+            seq[m] = routes[r, p]
             m += 1
         if p == pv:
             if variant == 2:
-                seq[m] = st.routes[r, pu + 1]
+                seq[m] = routes[r, pu + 1]
                 seq[m + 1] = u
                 m += 2
             else:
                 for t in range(blen):
-                    seq[m] = st.routes[r, pu + t]
+                    seq[m] = routes[r, pu + t]
                     m += 1
 
 
@@ -485,30 +501,33 @@ def _relocated(st, r, pu, pv, variant, seq):  # type: ignore[no-untyped-def]
 def _intra(inst, st, ws, pen, r, pu, pv):  # type: ignore[no-untyped-def]
     """Intra-route moves of ``u = r[pu]`` and ``v = r[pv]``: relocate, swap, 2-opt."""
     seq = ws.sequence
+    routes = st.routes
     L = st.length[r]
-    u = st.routes[r, pu]
-    x = st.routes[r, pu + 1] if pu < L else 0
+    u = routes[r, pu]
+    x = routes[r, pu + 1] if pu < L else 0
     for variant in range(3):
         if variant > 0 and (x == 0 or pv == pu + 1):
             continue
         if pv == pu - 1 and variant < 2:
             continue
-        _relocated(st, r, pu, pv, variant, seq)
+        _relocated(routes, L, r, pu, pv, variant, seq)
         if _try_seq(inst, st, ws, pen, r, seq, L):
             return True
     if pv < 1:
         return False
     # Swap u and v.
-    seq[1 : L + 1] = st.routes[r, 1 : L + 1]
-    seq[pu] = st.routes[r, pv]
+    for p in range(1, L + 1):
+        seq[p] = routes[r, p]
+    seq[pu] = routes[r, pv]
     seq[pv] = u
     if _try_seq(inst, st, ws, pen, r, seq, L):
         return True
     if pu < pv:
         # 2-opt: reverse x..v.
-        seq[1 : L + 1] = st.routes[r, 1 : L + 1]
+        for p in range(1, L + 1):
+            seq[p] = routes[r, p]
         for t in range(pv - pu):
-            seq[pu + 1 + t] = st.routes[r, pv - t]
+            seq[pu + 1 + t] = routes[r, pv - t]
         if _try_seq(inst, st, ws, pen, r, seq, L):
             return True
     return False
@@ -519,14 +538,15 @@ def _intra(inst, st, ws, pen, r, pu, pv):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _removal_deltas(inst, st, ws, pen, r, c):  # type: ignore[no-untyped-def]
+    first, buf = ws.first, ws.leave
     L = st.length[r]
     rem = np.empty(L + 1)
     for p in range(1, L + 1):
-        rem[p] = _eval_mod(inst, st, r, p - 1, ws.first, 0, p + 1, ws.leave, pen) - c
+        rem[p] = _eval_mod(inst, st, r, p - 1, first, 0, p + 1, buf, pen) - c
     return rem
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _keep_three(best, pos, pa, val, q):  # type: ignore[no-untyped-def]
     """Insert ``(val, q)`` into the sorted three best of row ``pa``."""
     if val < best[pa, 2]:
@@ -549,20 +569,22 @@ def _keep_three(best, pos, pa, val, q):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _best_insertions(inst, st, ws, pen, ra, rb, cb):  # type: ignore[no-untyped-def]
     """The three best insertion positions (after position ``q``) of every customer of ``ra`` into ``rb``."""
+    first, buf, counters = ws.first, ws.leave, ws.counters
+    routes = st.routes
     La = st.length[ra]
     Lb = st.length[rb]
     best = np.full((La + 1, 3), np.inf)
     pos = np.full((La + 1, 3), -1, dtype=np.int64)
     for pa in range(1, La + 1):
-        ws.first[0] = st.routes[ra, pa]
+        first[0] = routes[ra, pa]
         for q in range(Lb + 1):
-            val = _eval_mod(inst, st, rb, q, ws.first, 1, q + 1, ws.leave, pen) - cb
+            val = _eval_mod(inst, st, rb, q, first, 1, q + 1, buf, pen) - cb
             _keep_three(best, pos, pa, val, q)
-        ws.counters[1] += Lb + 1
+        counters[1] += Lb + 1
     return best, pos
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _insertion_into(best, pos, pv, pu):  # type: ignore[no-untyped-def]
     """Best kept position of customer ``pv`` in the other route without its ``pu``-th customer."""
     for t in range(3):
@@ -624,13 +646,16 @@ def _swap_star(inst, st, ws, pen, r1, r2):  # type: ignore[no-untyped-def]
                 bu, bv, bq1, bq2 = pu, pv, q1, q2
     if bu < 0:
         return False
-    u = st.routes[r1, bu]
-    v = st.routes[r2, bv]
-    m1 = _build_exchange(st.routes, r1, L1, bu, bq1, v, ws.sequence)
-    m2 = _build_exchange(st.routes, r2, L2, bv, bq2, u, ws.other_sequence)
-    ws.first[:m1] = ws.sequence[:m1]
-    ws.second[:m2] = ws.other_sequence[:m2]
-    return _try_two(inst, st, ws, pen, r1, 0, ws.first, m1, L1 + 1, r2, 0, ws.second, m2, L2 + 1)
+    routes, first, second, seq1, seq2 = st.routes, ws.first, ws.second, ws.sequence, ws.other_sequence
+    u = routes[r1, bu]
+    v = routes[r2, bv]
+    m1 = _build_exchange(routes, r1, L1, bu, bq1, v, seq1)
+    m2 = _build_exchange(routes, r2, L2, bv, bq2, u, seq2)
+    for t in range(m1):
+        first[t] = seq1[t]
+    for t in range(m2):
+        second[t] = seq2[t]
+    return _try_two(inst, st, ws, pen, r1, 0, first, m1, L1 + 1, r2, 0, second, m2, L2 + 1)
 
 
 # ---------------------------------------------------------------------- the search
@@ -639,16 +664,17 @@ def _swap_star(inst, st, ws, pen, r1, r2):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _customer_moves(inst, st, ws, pen, u, loop):  # type: ignore[no-untyped-def]
     """Every move of customer ``u`` with its granular neighbours; True when one was applied."""
+    neighbours, route_of, position, modified, length = inst.neighbours, st.route_of, st.position, ws.modified, st.length
     last = ws.last_tested[u]
     ws.last_tested[u] = ws.counters[0]
     improved = False
     for t in range(inst.neighbour_count[u]):
-        v = inst.neighbours[u, t]
-        ru = st.route_of[u]
-        rv = st.route_of[v]
-        if loop > 0 and max(ws.modified[ru], ws.modified[rv]) <= last:
+        v = neighbours[u, t]
+        ru = route_of[u]
+        rv = route_of[v]
+        if loop > 0 and max(modified[ru], modified[rv]) <= last:
             continue
-        pu, pv = st.position[u], st.position[v]
+        pu, pv = position[u], position[v]
         if ru != rv:
             moved = _inter(inst, st, ws, pen, ru, pu, rv, pv)
             if not moved and pv == 1:
@@ -659,11 +685,11 @@ def _customer_moves(inst, st, ws, pen, u, loop):  # type: ignore[no-untyped-def]
                 moved = _intra(inst, st, ws, pen, ru, pu, 0)
         improved = improved or moved
     # Open an unused vehicle for u (the largest empty one: slots are sorted by capacity).
-    ru = st.route_of[u]
-    for re in range(st.length.shape[0]):
-        if st.length[re] == 0:
-            fresh = loop == 0 or ws.modified[ru] > last or ws.modified[re] > last
-            if re != ru and fresh and _inter(inst, st, ws, pen, ru, st.position[u], re, 0):
+    ru = route_of[u]
+    for re in range(length.shape[0]):
+        if length[re] == 0:
+            fresh = loop == 0 or modified[ru] > last or modified[re] > last
+            if re != ru and fresh and _inter(inst, st, ws, pen, ru, position[u], re, 0):
                 improved = True
             break
     return improved
@@ -672,15 +698,16 @@ def _customer_moves(inst, st, ws, pen, u, loop):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _swap_star_pass(inst, st, ws, pen, pair_tested):  # type: ignore[no-untyped-def]
     """SWAP* on every pair of non-empty routes changed since the pair was last tried."""
-    K = st.length.shape[0]
+    length, modified, counters = st.length, ws.modified, ws.counters
+    K = length.shape[0]
     improved = False
     for r1 in range(K):
-        if st.length[r1] == 0:
+        if length[r1] == 0:
             continue
         for r2 in range(r1 + 1, K):
-            if st.length[r2] == 0 or pair_tested[r1, r2] >= max(ws.modified[r1], ws.modified[r2]):
+            if length[r2] == 0 or pair_tested[r1, r2] >= max(modified[r1], modified[r2]):
                 continue
-            pair_tested[r1, r2] = ws.counters[0]
+            pair_tested[r1, r2] = counters[0]
             if _swap_star(inst, st, ws, pen, r1, r2):
                 improved = True
     return improved
