@@ -25,6 +25,7 @@ __all__ = [
     "AUTO_EXACT_LIMIT",
     "AUTO_HEURISTIC_TIME_LIMIT",
     "HGS_WARM_START_FROM",
+    "HGS_WARM_START_PATIENCE",
     "HGS_WARM_START_SECONDS",
     "WARM_STARTS",
     "choose_method",
@@ -38,11 +39,15 @@ AUTO_EXACT_LIMIT = 150
 #: Seconds ``auto`` gives HGS when it is chosen and no time limit is set.
 AUTO_HEURISTIC_TIME_LIMIT = 60.0
 #: From this many customers on, ``warm_start="auto"`` starts exact methods from HGS, not from
-#: the insertion heuristic (which is then often several percent above the optimum).
-HGS_WARM_START_FROM = 40
+#: the insertion heuristic (which is then often several percent above the optimum, e.g. 10 %
+#: on a 50-customer instance without windows). Below, HGS costs more than it saves: the
+#: seed study's instances (at most 45 customers) are proven fastest from the insertion start.
+HGS_WARM_START_FROM = 50
 
-#: Seconds of an HGS warm start (at most a fifth of the time limit).
-HGS_WARM_START_SECONDS = 10.0
+#: Seconds of an HGS warm start (at most a tenth of the time limit); it also stops after
+#: :data:`HGS_WARM_START_PATIENCE` iterations without improvement.
+HGS_WARM_START_SECONDS = 2.0
+HGS_WARM_START_PATIENCE = 1000
 
 #: Named sources of an initial plan (besides ``None`` and a :class:`Solution`).
 WARM_STARTS = ("auto", "construct", "hgs", "none")
@@ -216,7 +221,8 @@ def _initial_plan(
         budget = 2.0 if time_limit is None else max(0.05, min(2.0, 0.1 * time_limit))
         return construct(data, time_limit=budget), "construct"
     hgs = get_method("hgs")
-    limit = HGS_WARM_START_SECONDS if time_limit is None else max(0.1, min(HGS_WARM_START_SECONDS, 0.2 * time_limit))
-    res = hgs.run(data, hgs.make_params(seed=0), Context.starting_now(limit))
+    limit = HGS_WARM_START_SECONDS if time_limit is None else max(0.1, min(HGS_WARM_START_SECONDS, 0.1 * time_limit))
+    params = hgs.make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
+    res = hgs.run(data, params, Context.starting_now(limit))
     found = res.solution if res.solution is not None and res.is_feasible() else None
     return found, "hgs"
