@@ -347,6 +347,8 @@ def route_latency(tab: Tables, route: Sequence[int], capacity: float = math.inf)
 
     The cost and feasibility of one route as every exact method sees them.
     """
+    if tab.layers == 0:
+        return _one_layer_latency(tab, route, capacity)
     leave = depart(tab)
     prev = 0
     total = 0.0
@@ -362,6 +364,32 @@ def route_latency(tab: Tables, route: Sequence[int], capacity: float = math.inf)
     if load > capacity + TOLERANCE:
         return math.inf
     if route and return_lateness(tab, leave, prev)[1] > TOLERANCE:
+        return math.inf
+    return total
+
+
+def _one_layer_latency(tab: Tables, route: Sequence[int], capacity: float) -> float:
+    """:func:`route_latency` on one layer (nominal, or a box's worst view): :func:`leg` per arc.
+
+    The same floats as :func:`extend` (one layer, never absorbing), without its per-layer lists:
+    the construction heuristic calls this in its inner loop.
+    """
+    base, ready, due, service, demand = tab.base, tab.ready, tab.due, tab.service, tab.demand
+    leave = float(service[0])
+    prev = 0
+    total = 0.0
+    load = 0.0
+    for v in route:
+        _, start = leg(leave, float(base[prev, v]), float(ready[v]))
+        if start > due[v] + TOLERANCE:
+            return math.inf
+        total += start
+        load += float(demand[v])
+        leave = start + float(service[v])
+        prev = v
+    if load > capacity + TOLERANCE:
+        return math.inf
+    if route and tab.return_to_depot and leave + float(base[prev, 0]) > tab.horizon + TOLERANCE:
         return math.inf
     return total
 
