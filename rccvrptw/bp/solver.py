@@ -32,26 +32,16 @@ def supports_bp(data: ProblemData) -> str | None:
 def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
     """Solve ``data`` by branch-and-price within ``ctx``'s deadline, from ``ctx.initial_solution``.
 
+    The registry's runner: :func:`rccvrptw.solve` has already checked :func:`supports_bp`
+    and screened the instance (:func:`solve_bp` does the same for direct calls).
+
     Returns
     -------
     Result
         ``method="bp"``, the plan re-checked by the evaluator, ``bound`` the least bound of
         the open nodes, :class:`~rccvrptw.bp.BpInfo` in ``info``.
     """
-    reason = supports_bp(data)
-    if reason is not None:
-        raise InputError(reason)
     t0 = time.perf_counter()
-    reasons = infeasibility_reasons(data)
-    if reasons:
-        return Result(
-            data=data,
-            status="infeasible",
-            method="bp",
-            solver="highs",
-            runtime_s=time.perf_counter() - t0,
-            message="; ".join(reasons),
-        )
     start = ctx.initial_solution
     search = BranchAndPrice(data, params, ctx.deadline, start, verbose=params.log or ctx.display)
     status, bound = search.run()
@@ -151,6 +141,13 @@ def solve_bp(
         raise InputError(f"time_limit: must be a positive number of seconds or None, got {time_limit!r}")
     if params is not None and not isinstance(params, BpParams):
         raise InputError(f"params: expected BpParams, got {type(params).__name__}")
+    # What rccvrptw.solve checks before any runner: the set, then the quick screening.
+    reason = supports_bp(data)
+    if reason is not None:
+        raise InputError(reason)
+    reasons = infeasibility_reasons(data)
+    if reasons:
+        return Result(data=data, status="infeasible", method="bp", solver="highs", message="; ".join(reasons))
     ctx = Context.starting_now(
         time_limit,
         initial_solution=initial_solution,
