@@ -50,4 +50,15 @@ __all__ = [
     "write_solution",
 ]
 
-__version__ = "0.1.0"
+
+def _version() -> str:
+    """The installed distribution's version (``pyproject.toml`` is the one source)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("rccvrptw")
+    except PackageNotFoundError:  # imported from a source tree that was never installed
+        return "0+unknown"
+
+
+__version__ = _version()

@@ -130,6 +130,10 @@ class Result:
         }
         return out
 
+    def _compile_note(self) -> str:
+        compile_s = getattr(self.info, "compile_s", 0.0)
+        return f" (of which {compile_s:.1f} s compiling, first run only)" if compile_s >= 0.5 else ""
+
     def summary(self) -> str:
         """Readable report: status, objective, bound, gap, time and every route's schedule."""
 
@@ -146,7 +150,7 @@ class Result:
             f"objective  {fmt(self.objective)}",
             f"bound      {fmt(self.bound)}",
             f"gap        {'-' if gap is None else f'{100 * gap:.4f} %'}",
-            f"time       {self.runtime_s:.2f} s",
+            f"time       {self.runtime_s:.2f} s{self._compile_note()}",
         ]
         ev = self.evaluation
         if ev is not None:

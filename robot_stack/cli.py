@@ -41,8 +41,10 @@ def _length(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser."""
+    from importlib.metadata import version
+
     parser = Parser(prog="robot-stack", description="Simulated field trials of the RMP 440 delivery robot.")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
+    parser.add_argument("--version", action="version", version=f"robot-stack (rccvrptw {version('rccvrptw')})")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
 
     field = sub.add_parser(

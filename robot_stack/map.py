@@ -24,8 +24,14 @@ from importlib import resources
 from pathlib import Path as FilePath
 from typing import Any
 
-import networkx as nx
 import numpy as np
+
+try:
+    import networkx as nx
+except ModuleNotFoundError as exc:  # the ``robot`` extra
+    raise ModuleNotFoundError(
+        'robot_stack needs networkx for its site map: pip install "rccvrptw[robot]"', name=exc.name
+    ) from exc
 from numpy.typing import NDArray
 
 from robot_stack.errors import MapError

@@ -3,10 +3,10 @@
 Layers, bottom to top (``docs/architecture.md``)::
 
     data     errors, problem, uncertainty, schedule, schedule_jit, evaluate, result, methods,
-             arcs, highs, io, calibration
+             arcs, highs, io, calibration, progress, compiled
     solvers  enumeration, construct, milp, bp, hgs      (they do not import each other)
     solve    solve
-    studies  simulate, bench, plotting
+    studies  simulate, bench, plotting, testing
     api      the ``rccvrptw`` package itself (its ``__init__`` re-exports the public names)
     cli      cli, __main__
     robot    robot_stack (uses rccvrptw's public API, never the reverse)
@@ -49,12 +49,14 @@ LAYERS: dict[str, int] = {
             "highs",
             "io",
             "calibration",
+            "progress",
+            "compiled",
         ),
         DATA,
     ),
     **dict.fromkeys(("enumeration", "construct", "milp", "bp", "hgs"), SOLVERS),
     "solve": SOLVE,
-    **dict.fromkeys(("simulate", "bench", "plotting"), STUDIES),
+    **dict.fromkeys(("simulate", "bench", "plotting", "testing"), STUDIES),
     **dict.fromkeys(("cli", "__main__"), CLI),
 }
 

@@ -15,7 +15,6 @@ import itertools
 import logging
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -27,6 +26,7 @@ from rccvrptw.bp.pricing import STATUS_COMPLETE
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
+from rccvrptw.progress import ProgressTable
 from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
 
 __all__ = ["BranchAndPrice", "SearchStatus"]
@@ -90,18 +90,25 @@ class BranchAndPrice:
         ``time.perf_counter()`` value at which to stop (``inf``: none).
     start
         A plan used as the first incumbent and as columns.
-    verbose
-        Log progress at INFO level (DEBUG otherwise).
+    table
+        Where to print progress rows (``display``); without one, progress goes to the
+        debug log.
     """
 
     def __init__(
-        self, data: ProblemData, params: BpParams, deadline: float, start: Solution | None, *, verbose: bool = False
+        self,
+        data: ProblemData,
+        params: BpParams,
+        deadline: float,
+        start: Solution | None,
+        *,
+        table: ProgressTable | None = None,
     ) -> None:
         self.data = data
         self.params = params
         self.t0 = time.perf_counter()
         self.deadline = deadline
-        self.say: Callable[..., None] = log.info if verbose else log.debug
+        self.table = table
         self.master = Master(data, params)
         self.incumbent: Solution | None = None
         self.incumbent_cost = math.inf
@@ -124,7 +131,8 @@ class BranchAndPrice:
         if ev.feasible and ev.total_latency < self.incumbent_cost - IMPROVEMENT:
             self.incumbent = ev.solution
             self.incumbent_cost = ev.total_latency
-            self.say("bp: incumbent %.4f at %.2f s", self.incumbent_cost, self.elapsed())
+            log.debug("bp: incumbent %.4f at %.2f s", self.incumbent_cost, self.elapsed())
+            self.progress(0, force=True)
             self._record()
             return True
         return False
@@ -276,7 +284,7 @@ class BranchAndPrice:
             self.nodes += 1
             if time.perf_counter() - last_progress >= _PROGRESS_EVERY:
                 last_progress = time.perf_counter()
-                self.say(
+                log.debug(
                     "bp: %d nodes, %d open, bound %.4f, incumbent %.4f, %.1f s",
                     self.nodes,
                     len(heap),
@@ -284,6 +292,7 @@ class BranchAndPrice:
                     self.incumbent_cost,
                     self.elapsed(),
                 )
+            self.progress(len(heap))
             out = self.column_generation(node)
             if self.nodes == 1 and (out.solved or math.isfinite(out.bound)):
                 self._root_solved(out.bound)
@@ -303,7 +312,17 @@ class BranchAndPrice:
     def _root_solved(self, bound: float) -> None:
         self.root_bound = bound
         self.root_time = self.elapsed()
-        self.say("bp: root bound %.4f in %.2f s, %d columns", bound, self.root_time, len(self.master.routes))
+        log.debug("bp: root bound %.4f in %.2f s, %d columns", bound, self.root_time, len(self.master.routes))
+        self.progress(0, force=True)
+
+    def progress(self, open_nodes: int, *, force: bool = False) -> None:
+        """A row of the progress table (when displaying): nodes, columns, bound, incumbent, gap."""
+        if self.table is None or not (force or self.table.due()):
+            return
+        inc, low = self.incumbent_cost, self.lower
+        gap = (inc - low) / abs(inc) if math.isfinite(inc) and math.isfinite(low) and inc != 0 else math.nan
+        row = (self.nodes, open_nodes, len(self.master.routes), low, inc, max(gap, 0.0), self.elapsed())
+        self.table.row(row, force=force)
 
     def _settle(self, node: _Node, out: _NodeOutcome) -> list[_Node]:
         """What a solved node leaves to explore: its children, or none (pruned or integral)."""

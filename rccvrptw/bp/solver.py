@@ -6,11 +6,14 @@ import math
 import time
 
 from rccvrptw.bp.params import BpInfo, BpParams
+from rccvrptw.bp.pricing import price_routes
 from rccvrptw.bp.search import BranchAndPrice
+from rccvrptw.compiled import announce_compile
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate, verified
 from rccvrptw.methods import Context
 from rccvrptw.problem import ProblemData
+from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
 from rccvrptw.schedule import infeasibility_reasons
 from rccvrptw.uncertainty import Budget
@@ -29,6 +32,25 @@ def supports_bp(data: ProblemData) -> str | None:
     return None
 
 
+#: The columns of the progress table printed with ``display`` (or ``log=True``).
+_COLUMNS = (
+    Column("Nodes", 7, "d"),
+    Column("Open", 6, "d"),
+    Column("Columns", 8, "d"),
+    Column("Bound", 12, ".4f"),
+    Column("Incumbent", 12, ".4f"),
+    Column("Gap", 8, "%"),
+    Column("Time", 7, "s"),
+)
+
+
+def _display_table(data: ProblemData) -> ProgressTable:
+    table = ProgressTable(_COLUMNS, every=1.0)
+    table.say(f"bp: {data!r}")
+    table.header()
+    return table
+
+
 def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
     """Solve ``data`` by branch-and-price within ``ctx``'s deadline, from ``ctx.initial_solution``.
 
@@ -43,9 +65,14 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
     """
     t0 = time.perf_counter()
     start = ctx.initial_solution
-    search = BranchAndPrice(data, params, ctx.deadline, start, verbose=params.log or ctx.display)
+    table = _display_table(data) if params.log or ctx.display else None
+    announce_compile([price_routes], "the pricing kernels", "15 s", None if table is None else table.say)
+    search = BranchAndPrice(data, params, ctx.deadline, start, table=table)
     status, bound = search.run()
     runtime = time.perf_counter() - t0
+    if table is not None:
+        search.progress(0, force=True)
+        table.say(f"bp: {status} after {search.nodes} nodes in {runtime:.2f} s")
     info = _info(search, ctx, None if start is None else evaluate(data, start).total_latency)
     limit = f" (time limit {ctx.time_limit:g} s)" if ctx.time_limit is not None else ""
     if search.incumbent is None:

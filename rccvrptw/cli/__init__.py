@@ -30,7 +30,6 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = Parser(prog="rccvrptw", description="Robust cumulative CVRP with time windows.")
     parser.add_argument("--version", action="version", version=f"rccvrptw {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     register_modules(sub, SUBCOMMANDS)
     return parser

@@ -6,20 +6,27 @@ both parse with :class:`Parser` and run with :func:`run_command`.
 
 Exit codes: 0 success, 1 no solution, 2 bad input (one line on stderr), 3 internal error,
 130 interrupted.
+
+Every :class:`Parser` accepts ``--debug``, so it may stand before or after a subcommand.
+It shows tracebacks and sends the debug log of the library's own loggers
+(:data:`DEBUG_LOGGERS`) to stderr; no other logger (numba's, Pyomo's, the root logger) is
+touched.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 from rccvrptw.errors import InputError
 
 __all__ = [
+    "DEBUG_LOGGERS",
     "EXIT_BAD_INPUT",
     "EXIT_INTERNAL",
     "EXIT_INTERRUPTED",
@@ -32,9 +39,26 @@ __all__ = [
 
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
+#: The loggers ``--debug`` sends to stderr at DEBUG level.
+DEBUG_LOGGERS = ("rccvrptw", "robot_stack")
+
 
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose usage errors exit with :data:`EXIT_BAD_INPUT` and one line."""
+    """An argument parser whose usage errors exit with :data:`EXIT_BAD_INPUT` and one line.
+
+    Every parser of this class (the command and each subcommand) has ``--debug``; a
+    subcommand's copy leaves the value alone unless given, so the flag works anywhere.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # absent unless given, at whichever level: ``run_command`` reads a missing one as False
+        self.add_argument(
+            "--debug",
+            action="store_true",
+            default=argparse.SUPPRESS,
+            help="show tracebacks and debug logs",
+        )
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -66,12 +90,12 @@ def run_command(parser: argparse.ArgumentParser, argv: Sequence[str] | None, pro
     """
     args = parser.parse_args(argv)
     debug = bool(getattr(args, "debug", False))
-    logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
     try:
-        return int(args.func(args))
+        with _debug_log(debug):
+            return int(args.func(args))
     except InputError as exc:
         if debug:
             raise
@@ -87,3 +111,26 @@ def run_command(parser: argparse.ArgumentParser, argv: Sequence[str] | None, pro
             raise
         print(f"{prog}: internal error: {type(exc).__name__}: {exc} (rerun with --debug for details)", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+@contextlib.contextmanager
+def _debug_log(debug: bool) -> Iterator[None]:
+    """With ``debug``, the library's own loggers write DEBUG records to stderr while the command runs."""
+    if not debug:
+        yield
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    loggers = [logging.getLogger(name) for name in DEBUG_LOGGERS]
+    saved = [(lg.level, lg.propagate) for lg in loggers]
+    for lg in loggers:
+        lg.addHandler(handler)
+        lg.setLevel(logging.DEBUG)
+        lg.propagate = False
+    try:
+        yield
+    finally:
+        for lg, (level, propagate) in zip(loggers, saved, strict=True):
+            lg.removeHandler(handler)
+            lg.setLevel(level)
+            lg.propagate = propagate

@@ -8,10 +8,6 @@ the user typed and rejects what does not apply to the method (exit 2).
 from __future__ import annotations
 
 import argparse
-import contextlib
-import logging
-import sys
-from collections.abc import Iterator
 from typing import Any
 
 from rccvrptw.cli.common import add_instance_arguments, load_instance, nonnegative_int, positive_float, positive_int
@@ -100,12 +96,11 @@ def run(args: argparse.Namespace) -> int:
     if args.stats and args.method != "hgs":
         raise InputError(f"--stats: only --method hgs records statistics (method {args.method!r})")
     data = load_instance(args)
-    display = args.method in ("hgs", "auto") and not (args.no_progress or args.quiet)
+    display = _shows_progress(args, data)
     extra: dict[str, Any] = {}
     if args.warm_start is not None:
         extra["warm_start"] = args.warm_start
-    with _search_progress(display):
-        result = solve(data, args.method, time_limit=args.time_limit, display=display, **extra, **options)
+    result = solve(data, args.method, time_limit=args.time_limit, display=display, **extra, **options)
     if args.stats and result.statistics is not None:
         result.statistics.to_csv(args.stats)
     if args.quiet:
@@ -121,22 +116,10 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.solution is not None and result.is_feasible() else 1
 
 
-@contextlib.contextmanager
-def _search_progress(show: bool) -> Iterator[None]:
-    """Send the search's progress log lines to stderr for the duration of the command."""
-    if not show:
-        yield
-        return
-    logger = logging.getLogger("rccvrptw.hgs")
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("hgs: %(message)s"))
-    saved = (logger.level, logger.propagate)
-    logger.addHandler(handler)
-    logger.setLevel(logging.INFO)
-    logger.propagate = False
-    try:
-        yield
-    finally:
-        logger.removeHandler(handler)
-        logger.setLevel(saved[0])
-        logger.propagate = saved[1]
+def _shows_progress(args: argparse.Namespace, data: Any) -> bool:
+    """Whether the progress table is printed: for the genetic search (chosen or picked by ``auto``)."""
+    from rccvrptw.solve import choose_method
+
+    if args.no_progress or args.quiet:
+        return False
+    return args.method == "hgs" or (args.method == "auto" and choose_method(data)[0] == "hgs")

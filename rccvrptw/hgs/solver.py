@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rccvrptw.compiled import announce_compile
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, assign_vehicles, verified
 from rccvrptw.hgs import kernels
@@ -25,6 +26,7 @@ from rccvrptw.hgs.statistics import IterationRecord
 from rccvrptw.hgs.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 from rccvrptw.methods import Context, StoppingCriterion
 from rccvrptw.problem import ProblemData
+from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
 
 __all__ = ["DEFAULT_NO_IMPROVEMENT", "HgsInfo", "compile_kernels", "run", "supports"]
@@ -78,24 +80,18 @@ def supports(data: ProblemData) -> str | None:
 # ---------------------------------------------------------------------- compilation
 
 
-def _cached(dispatcher: object) -> bool:
-    """Whether numba's on-disk cache holds an entry for ``dispatcher`` for this source and version."""
-    try:
-        return bool(dispatcher._cache._cache_file._load_index())  # type: ignore[attr-defined]
-    except Exception:  # numba internals moved: assume a compile
-        return False
-
-
-def compile_kernels() -> float:
+def compile_kernels(announce: Callable[[str], None] | None = None) -> float:
     """Compile (or load from numba's cache) every kernel on a tiny instance; seconds spent.
 
     The first call in a process pays the cost; later calls return 0. The search's time
-    accounting starts after this.
+    accounting starts after this. When the kernels are not cached yet, the wait is announced
+    through ``announce`` (see :func:`rccvrptw.compiled.announce_compile`).
     """
     if _COMPILE_TIME:
         return 0.0
-    if not all(_cached(k) for k in (kernels.local_search, kernels.split, nearest_feasible_routes)):
-        log.info("compiling the search kernels (first run only)")
+    announce_compile(
+        (kernels.local_search, kernels.split, nearest_feasible_routes), "the search kernels", "a minute", announce
+    )
     t0 = time.perf_counter()
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]])
     tiny = ProblemData.from_coordinates(
@@ -105,6 +101,8 @@ def compile_kernels() -> float:
     elapsed = time.perf_counter() - t0
     _COMPILE_TIME.append(elapsed)
     log.debug("hgs kernels ready in %.2f s", elapsed)
+    if announce is not None and elapsed >= 1.0:
+        announce(f"search kernels ready in {elapsed:.1f} s")
     return elapsed
 
 
@@ -132,7 +130,8 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     compiled; it, ``ctx.stop`` and ``params.max_iterations``/``max_no_improvement``
     combine (the first met stops the search).
     """
-    compile_s = compile_kernels()
+    table = _display_table(data) if ctx.display else None
+    compile_s = compile_kernels(announce=None if table is None else table.say)
     deadline = _deadline(ctx, compile_s)
     stop = _stopping(params, ctx, deadline)
     components = params.components
@@ -142,7 +141,7 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     search = LocalSearch(inst, rng, components.neighbourhood.swap_star)
     initial = [] if ctx.initial_solution is None else [_from_solution(data, inst, ctx.initial_solution, penalties)]
     ga = GeneticAlgorithm(inst, components, rng, Population(components.population), penalties, search, initial)
-    outcome = ga.run(stop, deadline=deadline, callback=_callback(params.callback, ctx.display))
+    outcome = ga.run(stop, deadline=deadline, callback=_callback(params.callback, table))
     info = HgsInfo(
         compile_s=compile_s,
         iterations=outcome.iterations,
@@ -155,7 +154,10 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     )
     outcome.statistics.move_evaluations = info.move_evaluations
     outcome.statistics.local_search_time_s = info.local_search_time_s
-    return _result(data, outcome, info)
+    result = _result(data, outcome, info)
+    if table is not None:
+        _report_end(table, outcome, result)
+    return result
 
 
 def _deadline(ctx: Context, compile_s: float) -> float:
@@ -181,32 +183,64 @@ def _stopping(params: HgsParams, ctx: Context, deadline: float) -> StoppingCrite
     return MultipleCriteria(criteria)
 
 
+#: The columns of the progress table printed with ``display``.
+_COLUMNS = (
+    Column("Iters", 7, "d"),
+    Column("Time", 7, "s"),
+    Column("Feas", 5, "d"),
+    Column("Avg feas", 11, ".1f"),
+    Column("Infeas", 6, "d"),
+    Column("Avg infeas", 11, ".1f"),
+    Column("Best", 11, ".2f"),
+    Column("Pen tw", 7, ".3g"),
+    Column("Pen cap", 7, ".3g"),
+)
+
+
+def _display_table(data: ProblemData) -> ProgressTable:
+    """The progress table of a run on ``data``, its title printed."""
+    table = ProgressTable(_COLUMNS, every=_DISPLAY_EVERY)
+    table.say(f"hgs: {data!r}")
+    return table
+
+
 def _callback(
-    user: Callable[[IterationRecord], None] | None, display: bool
+    user: Callable[[IterationRecord], None] | None, table: ProgressTable | None
 ) -> Callable[[IterationRecord], None] | None:
-    """The user's callback, plus a progress line at INFO about twice a second with ``display``."""
-    if not display:
+    """The user's callback, plus a row of ``table`` about twice a second (when displaying)."""
+    if table is None:
         return user
-    last = [time.perf_counter()]
+    table.header()
 
     def progress(rec: IterationRecord) -> None:
         if user is not None:
             user(rec)
-        if time.perf_counter() - last[0] >= _DISPLAY_EVERY:
-            last[0] = time.perf_counter()
-            log.info(
-                "it %6d  %6.1fs  best %s  feas %d infeas %d  share %.2f  pen tw %.3g cap %.3g",
-                rec.iteration,
-                rec.runtime_s,
-                "-" if math.isnan(rec.best_cost) else f"{rec.best_cost:.4f}",
-                rec.num_feasible,
-                rec.num_infeasible,
-                rec.feasible_share,
-                rec.penalty_time_warp,
-                rec.penalty_capacity,
-            )
+        if table.due():
+            table.row(_row(rec))
 
     return progress
+
+
+def _row(rec: IterationRecord) -> tuple[object, ...]:
+    return (
+        rec.iteration,
+        rec.runtime_s,
+        rec.num_feasible,
+        rec.feasible_avg_cost,
+        rec.num_infeasible,
+        rec.infeasible_avg_cost,
+        rec.best_cost,
+        rec.penalty_time_warp,
+        rec.penalty_capacity,
+    )
+
+
+def _report_end(table: ProgressTable, outcome: RunResult, result: Result) -> None:
+    """The last row and one closing line."""
+    if outcome.statistics.records:
+        table.row(_row(outcome.statistics.records[-1]), force=True)
+    best = "no feasible plan" if result.objective is None else f"best {result.objective:.4f}"
+    table.say(f"hgs: {outcome.iterations} iterations in {outcome.runtime_s:.2f} s; {best}")
 
 
 def _from_solution(

@@ -9,6 +9,7 @@ Branch-and-price is a method of its own (``method="bp"``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -86,6 +87,8 @@ def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
         reason = seed_supports(data)
         if reason is not None:
             raise InputError(reason)
+    if ctx.display and not params.log:  # progress is the solver's own log, on stdout
+        params = dataclasses.replace(params, log=True)
     t0 = time.perf_counter()
     built = FORMULATIONS[params.formulation](data)
     build_time = time.perf_counter() - t0

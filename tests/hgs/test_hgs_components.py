@@ -123,28 +123,36 @@ def test_penalty_manager_moves_towards_the_target() -> None:
 
 
 def test_compile_is_announced_only_when_needed(monkeypatch, caplog) -> None:
-    """A compile logs one INFO line; loading from numba's cache (or a second call) logs nothing."""
+    """A compile is announced once (a WARNING without ``announce``, so it shows with no logging setup,
+    or through ``announce``); loading from numba's cache, or a second call, says nothing."""
+    from rccvrptw import compiled
     from rccvrptw.hgs import solver
 
     monkeypatch.setattr(solver, "_COMPILE_TIME", [])
-    monkeypatch.setattr(solver, "_cached", lambda dispatcher: False)
-    with caplog.at_level("INFO", logger="rccvrptw.hgs"):
+    monkeypatch.setattr(compiled, "is_cached", lambda dispatcher: False)
+    with caplog.at_level("WARNING", logger="rccvrptw"):
         assert solver.compile_kernels() > 0.0
         assert solver.compile_kernels() == 0.0
-    assert [r.getMessage() for r in caplog.records if r.levelname == "INFO"] == [
-        "compiling the search kernels (first run only)"
+    assert [r.getMessage() for r in caplog.records if r.levelname == "WARNING"] == [
+        "compiling the search kernels (first run only; this takes about a minute)"
     ]
     caplog.clear()
+    said: list[str] = []
     monkeypatch.setattr(solver, "_COMPILE_TIME", [])
-    monkeypatch.setattr(solver, "_cached", lambda dispatcher: True)
-    with caplog.at_level("INFO", logger="rccvrptw.hgs"):
-        solver.compile_kernels()
-    assert not [r for r in caplog.records if r.levelname == "INFO"]
+    solver.compile_kernels(announce=said.append)
+    assert said[0].startswith("compiling the search kernels") and not caplog.records
+    said.clear()
+    monkeypatch.setattr(solver, "_COMPILE_TIME", [])
+    monkeypatch.setattr(compiled, "is_cached", lambda dispatcher: True)
+    with caplog.at_level("INFO", logger="rccvrptw"):
+        solver.compile_kernels(announce=said.append)
+    assert not caplog.records and not [m for m in said if m.startswith("compiling")]
 
 
 def test_numba_cache_probe_sees_the_kernels() -> None:
     """After a compile the cache probe finds the kernels (so warm processes stay silent)."""
-    from rccvrptw.hgs import compile_kernels, kernels, solver
+    from rccvrptw.compiled import is_cached
+    from rccvrptw.hgs import compile_kernels, kernels
 
     compile_kernels()
-    assert solver._cached(kernels.local_search)
+    assert is_cached(kernels.local_search)

@@ -135,13 +135,20 @@ def test_infeasible_instance_is_reported() -> None:
     assert res.status == "infeasible" and res.solution is None
 
 
-def test_callback_and_display(caplog, rc_207_4: ProblemData) -> None:
-    """The callback sees every iteration; display logs progress lines at INFO."""
+def test_callback_and_display(capsys, rc_207_4: ProblemData) -> None:
+    """The callback sees every iteration; display prints a progress table on stdout (no logging setup)."""
     seen = []
-    with caplog.at_level("INFO", logger="rccvrptw.hgs"):
-        res = solve_hgs(rc_207_4, time_limit=0.7, seed=0, display=True, callback=seen.append)
+    res = solve_hgs(rc_207_4, time_limit=1.2, seed=0, display=True, callback=seen.append)
     assert len(seen) == res.info.iterations == len(res.statistics)
-    assert any("best" in r.getMessage() for r in caplog.records)
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("hgs: ProblemData(")
+    heading = next(i for i, line in enumerate(lines) if line.split()[:2] == ["Iters", "Time"])
+    rows = lines[heading + 2 : -1]
+    assert len(rows) >= 2  # about two a second, plus the last
+    assert all(len(r.split()) == 9 for r in rows)
+    assert int(rows[-1].split()[0]) == res.info.iterations
+    assert lines[-1].startswith(f"hgs: {res.info.iterations} iterations in ")
+    assert lines[-1].endswith(f" s; best {res.objective:.4f}")
 
 
 def test_registry_entry() -> None:
