@@ -141,6 +141,11 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     search = LocalSearch(inst, rng, components.neighbourhood.swap_star)
     initial = [] if ctx.initial_solution is None else [_from_solution(data, inst, ctx.initial_solution, penalties)]
     ga = GeneticAlgorithm(inst, components, rng, Population(components.population), penalties, search, initial)
+    if table is not None:
+        pop = components.population
+        table.say(
+            f"building the initial population ({len(initial) + pop.initial_size_factor * pop.min_pop_size} plans)"
+        )
     outcome = ga.run(stop, deadline=deadline, callback=_callback(params.callback, table))
     info = HgsInfo(
         compile_s=compile_s,
