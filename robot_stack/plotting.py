@@ -1,4 +1,4 @@
-"""Plots of simulated trials; the only module of robot_stack that imports matplotlib (Agg backend).
+"""Plots of simulated trials; the only module of robot_stack that imports matplotlib.
 
 Each ``plot_*`` draws on a given ``Axes`` (or a new figure) and returns the ``Axes``;
 :func:`save_field_trial_plots` and :func:`save_vmm_trial_plots` write PNG files atomically.
@@ -10,9 +10,6 @@ import io
 from pathlib import Path as FilePath
 from typing import TYPE_CHECKING, Any
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd

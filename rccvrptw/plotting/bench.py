@@ -7,17 +7,17 @@ and ε.
 
 from __future__ import annotations
 
-import io
 import math
 import statistics
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from rccvrptw.io.atomic import atomic_write_bytes
+from rccvrptw.plotting._common import new_axes
+from rccvrptw.plotting.files import save_figure
 
 __all__ = ["plot_objective_vs_vehicles", "plot_runtime_vs_customers", "plot_runtime_vs_vehicles", "save_bench_figures"]
 
@@ -47,8 +47,7 @@ def _series(rows: Sequence[dict[str, Any]], x: str, y: str) -> dict[str, tuple[l
 
 
 def _plot(rows: Sequence[dict[str, Any]], x: str, y: str, ax: Axes | None, xlabel: str, ylabel: str) -> Axes:
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6, 4))
+    ax = new_axes(ax, (6.0, 4.0))
     for label, (xs, med, top) in _series(rows, x, y).items():
         (line,) = ax.plot(xs, med, marker="o", label=f"{label} (median)")
         ax.plot(xs, top, linestyle="--", color=line.get_color(), alpha=0.6)
@@ -80,7 +79,7 @@ def plot_runtime_vs_customers(rows: Sequence[dict[str, Any]], ax: Axes | None = 
 
 
 def save_bench_figures(rows: Sequence[dict[str, Any]], directory: str | Path, *, prefix: str = "bench") -> list[Path]:
-    """Write the three figures as PNG files into ``directory``; returns their paths."""
+    """Write the three figures as PNG files into ``directory`` (atomically); returns their paths."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -89,12 +88,9 @@ def save_bench_figures(rows: Sequence[dict[str, Any]], directory: str | Path, *,
         ("objective_vs_vehicles", plot_objective_vs_vehicles),
         ("runtime_vs_customers", plot_runtime_vs_customers),
     ):
-        fig, ax = plt.subplots(figsize=(6, 4))
+        figure = Figure(figsize=(6, 4), layout="constrained")
+        ax = figure.subplots()
         fn(rows, ax=ax)
         ax.set_title(f"{prefix}: {name.replace('_', ' ')}")
-        fig.tight_layout()
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=120)
-        plt.close(fig)
-        paths.append(atomic_write_bytes(out / f"{prefix}_{name}.png", buf.getvalue()))
+        paths.append(save_figure(figure, out / f"{prefix}_{name}.png"))
     return paths

@@ -7,20 +7,16 @@ samples of the box; right: against the mean realised latency. One marker per pla
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from rccvrptw.io.atomic import atomic_write_bytes
+from rccvrptw.plotting._common import new_axes
+from rccvrptw.plotting.files import save_figure
 
 __all__ = ["plot_price_of_robustness", "save_robustness_figure"]
 
@@ -62,8 +58,7 @@ def plot_price_of_robustness(
         Plot the objective (and a latency ``y``) as % above the nominal plan's, so that
         instances of different sizes share the axes (default).
     """
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6, 4))
+    ax = new_axes(ax, (6.0, 4.0))
     groups: dict[str, list[tuple[float, float, str]]] = {}
     for r in rows:
         if str(r.get("sample_set")) != sample_set:
@@ -104,15 +99,12 @@ def save_robustness_figure(rows: Sequence[dict[str, Any]], path: str | Path) -> 
     ``path`` is a ``.png`` file or a folder (then ``robustness.png`` inside it); the file is
     written atomically. Returns the path written.
     """
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.5))
+    figure = Figure(figsize=(12, 4.5), layout="constrained")
+    left, right = figure.subplots(1, 2)
     plot_price_of_robustness(rows, "on_time_rate", ax=left)
     plot_price_of_robustness(rows, "mean_latency", ax=right)
-    fig.suptitle("Price of robustness: promised worst case vs realised on-time rate and latency (box samples)")
-    fig.tight_layout()
+    figure.suptitle("Price of robustness: promised worst case vs realised on-time rate and latency (box samples)")
     target = Path(path)
     if target.is_dir() or target.suffix.lower() != ".png":
         target = target / "robustness.png"  # a folder, as for `bench paper --plot DIR`
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)
-    plt.close(fig)
-    return atomic_write_bytes(target, buf.getvalue())
+    return save_figure(figure, target)
