@@ -45,6 +45,11 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--seed", type=nonnegative_int, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("--output", metavar="FILE.json", help="write the summary and per-customer table as JSON")
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="draw the latency histogram and the per-customer on-time rates into FILE (format from the extension)",
+    )
     p.set_defaults(func=run)
 
 
@@ -58,6 +63,10 @@ def run(args: argparse.Namespace) -> int:
     from rccvrptw.io.atomic import atomic_write_text
     from rccvrptw.simulate import simulate
 
+    if args.plot:
+        from rccvrptw.plotting import figure_format
+
+        figure_format(args.plot)  # a bad extension fails before the simulation, not after
     data = load_instance(args)
     solution = read_solution(args.solution, data)
     distribution: Any = read_samples(args.observed) if args.observed else args.distribution
@@ -80,4 +89,8 @@ def run(args: argparse.Namespace) -> int:
         }
         atomic_write_text(args.output, json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
         print(f"wrote {args.output}")
+    if args.plot:
+        from rccvrptw.plotting import save_simulation_figure
+
+        print(f"wrote {save_simulation_figure(result, args.plot)}")
     return 0

@@ -84,6 +84,11 @@ def register(sub: Any) -> None:
     hgs.add_argument("--stats", metavar="FILE.csv", help="write per-iteration statistics as CSV")
     hgs.add_argument("--no-progress", action="store_true", help="do not show the search's progress")
     p.add_argument("--output", metavar="FILE.json", help="write the result as JSON (atomically)")
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="draw the plan's routes and schedule side by side into FILE (format from the extension)",
+    )
     p.add_argument("--quiet", action="store_true", help="print only the status line")
     p.set_defaults(func=run)
 
@@ -99,6 +104,10 @@ def run(args: argparse.Namespace) -> int:
     options = {name: getattr(args, dest) for dest, name in _OPTIONS.items() if getattr(args, dest) is not None}
     if args.stats and args.method != "hgs":
         raise InputError(f"--stats: only --method hgs records statistics (method {args.method!r})")
+    if args.plot:
+        from rccvrptw.plotting import figure_format
+
+        figure_format(args.plot)  # a bad extension fails before the solve, not after
     data = load_instance(args)
     display = args.method in ("hgs", "auto") and not (args.no_progress or args.quiet)
     extra: dict[str, Any] = {}
@@ -118,7 +127,21 @@ def run(args: argparse.Namespace) -> int:
         write_solution(doc, args.output)
         if not args.quiet:
             print(f"wrote {args.output}")
+    if args.plot:
+        _plot(result, args.plot, quiet=args.quiet)
     return 0 if result.solution is not None and result.is_feasible() else 1
+
+
+def _plot(result: Any, path: str, *, quiet: bool) -> None:
+    """Write the routes and schedule figure of ``result``'s plan; without a plan, say so and write nothing."""
+    if result.solution is None:
+        print(f"no solution ({result.status}): {path} not written", file=sys.stderr)
+        return
+    from rccvrptw.plotting import save_solution_figure
+
+    save_solution_figure(result.data, result, path)
+    if not quiet:
+        print(f"wrote {path}")
 
 
 @contextlib.contextmanager
