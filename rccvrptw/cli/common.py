@@ -25,16 +25,23 @@ __all__ = [
 
 def add_instance_arguments(parser: argparse.ArgumentParser) -> None:
     """``INSTANCE --format --vehicles --capacity`` plus the uncertainty options."""
-    parser.add_argument("instance", metavar="INSTANCE", help="instance file (TSPTW, Solomon or JSON)")
-    parser.add_argument("--format", choices=FORMATS, default="auto", help="file format (default: detect)")
-    parser.add_argument("--vehicles", type=positive_int, help="number of vehicles (required for TSPTW files)")
+    parser.add_argument("instance", metavar="INSTANCE", help="instance file (TSPTW, Solomon, VRPLIB .vrp or JSON)")
+    parser.add_argument(
+        "--format", choices=FORMATS, default="auto", help="file format (default: detect from the contents)"
+    )
+    parser.add_argument(
+        "--vehicles",
+        type=positive_int,
+        help="number of vehicles (required for TSPTW files and VRPLIB files without VEHICLES or '-kN' in the name)",
+    )
     parser.add_argument("--capacity", type=positive_float, help="capacity of every vehicle (required for TSPTW)")
     parser.add_argument(
         "--round",
         type=nonnegative_int,
         metavar="DECIMALS",
         dest="round_decimals",
-        help="Solomon files: round travel times to this many decimals (default: unrounded)",
+        help="Solomon and VRPLIB EUC_2D files: round travel times to this many decimals (default: unrounded; "
+        "--round 0 is VRPLIB's integer convention)",
     )
     parser.add_argument(
         "--return-to-depot", action="store_true", help="routes must be back at the depot by its due time"
@@ -94,24 +101,34 @@ def uncertainty_option(args: argparse.Namespace) -> tuple[str, UncertaintySet]:
         raise InputError(f"{option}: {exc}") from exc
 
 
+def _instance_format(args: argparse.Namespace) -> str:
+    """The format given by ``--format``, or detected from the file's beginning (``auto``)."""
+    if args.format != "auto":
+        return str(args.format)
+    try:
+        with open(args.instance, encoding="utf-8") as fh:
+            return detect_format(fh.read(4096), args.instance)
+    except (OSError, UnicodeDecodeError):
+        return "auto"  # read_instance reports the unreadable file
+
+
 def load_instance(args: argparse.Namespace) -> ProblemData:
     """Read ``args.instance`` with the fleet and uncertainty options applied."""
     extra: dict[str, Any] = {}
+    fmt = _instance_format(args)
     if args.round_decimals is not None:
-        fmt = args.format
-        if fmt == "auto":
-            try:
-                with open(args.instance, encoding="utf-8") as fh:
-                    fmt = detect_format(fh.read(4096), args.instance)
-            except OSError:
-                fmt = "solomon"  # read_instance reports the missing file
-        if fmt != "solomon":
-            raise InputError("--round applies to Solomon files only")
+        if fmt not in ("solomon", "vrplib", "auto"):
+            raise InputError("--round applies to Solomon and VRPLIB files only")
         extra.update(decimals=args.round_decimals, rounding="round")
-    data = read_instance(args.instance, args.format, vehicles=args.vehicles, capacity=args.capacity, **extra)
+    fleet = dict(vehicles=args.vehicles, capacity=args.capacity)
+    data = read_instance(args.instance, args.format, **fleet, **extra)
     option, uset = uncertainty_option(args)
     try:
         data = data.replace(uncertainty=uset)
     except InputError as exc:
         raise InputError(f"{option}: {exc}") from exc
+    if fmt == "vrplib" and not data.is_nominal:
+        # Windows of a file without any are opened up to a horizon computed on the worst-case
+        # travel times of the set the reader is given: read again with this one.
+        data = read_instance(args.instance, "vrplib", **fleet, **extra, uncertainty=uset)
     return data.replace(return_to_depot=True) if args.return_to_depot else data

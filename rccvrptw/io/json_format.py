@@ -41,9 +41,7 @@ __all__ = [
     "dump_json",
     "parse_json",
     "parse_solution_json",
-    "read_solution",
     "write_json",
-    "write_solution",
 ]
 
 
@@ -224,18 +222,3 @@ def parse_solution_json(text: str, data: ProblemData, *, source: str = "<text>")
     if problems:
         raise InstanceFormatError(source, problems)
     return Solution.from_labels(data, routes)
-
-
-def read_solution(path: str | os.PathLike[str], data: ProblemData) -> Solution:
-    """Read a solution file for ``data``."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read solution file ({exc.strerror})") from None
-    return parse_solution_json(text, data, source=str(p))
-
-
-def write_solution(result_dict: dict[str, Any], path: str | os.PathLike[str]) -> Path:
-    """Write a result dictionary (see :meth:`Result.to_dict`) as JSON, atomically."""
-    return atomic_write_text(path, json.dumps(result_dict, indent=2) + "\n")

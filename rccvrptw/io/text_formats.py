@@ -35,8 +35,13 @@ def _numbers(tokens: list[str], line_no: int, problems: list[tuple[int | None, s
     return out
 
 
-def _content_lines(text: str) -> list[tuple[int, list[str]]]:
-    return [(no, line.split()) for no, line in enumerate(text.splitlines(), start=1) if line.strip()]
+def _content_lines(text: str, *, comments: bool = False) -> list[tuple[int, list[str]]]:
+    """Non-blank lines with their numbers; with ``comments``, lines starting with ``#`` are dropped."""
+    return [
+        (no, line.split())
+        for no, line in enumerate(text.splitlines(), start=1)
+        if line.strip() and not (comments and line.lstrip().startswith("#"))
+    ]
 
 
 def _fleet(vehicles: int | None, capacity: float | None, source: str, fmt: str) -> tuple[int, float]:
@@ -69,8 +74,10 @@ def parse_tsptw(
 
     Line 1 holds ``n`` (nodes, depot included), then ``n`` rows of the travel-time matrix
     (row = from; each customer's service time is already added to its row, so the service
-    time is 0 here), then ``n`` lines ``ready due``. The files define no fleet: ``vehicles``
-    and ``capacity`` are required. Demands default to one parcel per customer.
+    time is 0 here), then ``n`` lines ``ready due``. Lines starting with ``#`` are comments,
+    anywhere in the file (copies in circulation end with e.g. ``# Sum of service times: 1234``).
+    The files define no fleet: ``vehicles`` and ``capacity`` are required. Demands default to
+    one parcel per customer.
 
     Parameters
     ----------
@@ -84,7 +91,7 @@ def parse_tsptw(
         Other :class:`ProblemData` fields (``epsilon``, ``budget``, ``return_to_depot``...).
     """
     problems: list[tuple[int | None, str]] = []
-    lines = _content_lines(text)
+    lines = _content_lines(text, comments=True)
     if not lines:
         raise InstanceFormatError(source, [(None, "empty file")])
     first_no, first = lines[0]

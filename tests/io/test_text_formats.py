@@ -11,6 +11,8 @@ from rccvrptw import InputError, InstanceFormatError
 from rccvrptw.io import detect_format, parse_solomon, parse_tsptw, read_instance
 from tests.conftest import PB_DIR, SOLOMON_DIR
 
+DATA = Path(__file__).parent / "data"
+
 TSPTW = """3
 0 5 7
 15 10 12
@@ -42,6 +44,28 @@ def test_parse_tsptw() -> None:
     assert d.travel_time[1, 2] == 12 and d.travel_time[1, 1] == 0  # diagonal ignored
     assert d.ready.tolist() == [0, 5, 0] and d.due.tolist() == [100, 30, 50]
     assert d.service_time.tolist() == [0, 0, 0] and d.demand.tolist() == [0, 1, 1]
+
+
+def test_tsptw_comment_lines() -> None:
+    """Lines starting with '#' are comments anywhere in a TSPTW file, a trailing one included."""
+    plain = parse_tsptw(TSPTW, vehicles=2, capacity=1)
+    trailing = parse_tsptw(TSPTW + "# Sum of service times: 1234\n", vehicles=2, capacity=1)
+    commented = "# López-Ibáñez\n" + TSPTW.replace("0 100\n", "  # windows\n0 100\n")
+    anywhere = parse_tsptw(commented, vehicles=2, capacity=1)
+    for d in (trailing, anywhere):
+        assert np.array_equal(d.travel_time, plain.travel_time) and np.array_equal(d.due, plain.due)
+    d = read_instance(DATA / "tsptw-comments.txt", vehicles=2, capacity=3)
+    assert d.name == "tsptw-comments" and d.num_customers == 3
+    assert d.travel_time[2].tolist() == [17, 12, 0, 9] and d.ready.tolist() == [0, 5, 0, 10]
+    assert detect_format((DATA / "tsptw-comments.txt").read_text()) == "tsptw"
+
+
+def test_tsptw_comment_lines_keep_line_numbers() -> None:
+    """Errors after comment lines still name the line of the file."""
+    with pytest.raises(InstanceFormatError, match=r"c.txt, line 5: expected a number, found 'abc'"):
+        parse_tsptw("# one\n3\n0 5 7\n# two\n15 10 abc\n17 12 10\n0 100\n5 30\n0 50\n", source="c.txt")
+    with pytest.raises(InstanceFormatError, match=r"c.txt, line 9: unexpected content"):
+        parse_tsptw(TSPTW + "# fine\n1 2\n", vehicles=1, capacity=1, source="c.txt")
 
 
 def test_tsptw_needs_fleet() -> None:
