@@ -118,7 +118,7 @@ def load_instance(args: argparse.Namespace) -> ProblemData:
     fmt = _instance_format(args)
     if args.round_decimals is not None:
         if fmt not in ("solomon", "vrplib", "auto"):
-            raise InputError("--round applies to Solomon and VRPLIB files only")
+            raise InputError("--round applies to VRPLIB and Solomon files only")
         extra.update(decimals=args.round_decimals, rounding="round")
     fleet = dict(vehicles=args.vehicles, capacity=args.capacity)
     data = read_instance(args.instance, args.format, **fleet, **extra)

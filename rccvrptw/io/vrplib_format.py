@@ -535,6 +535,7 @@ def parse_vrplib(
     cap = capacity if capacity is not None else specs.capacity
     if cap is None:
         raise InputError(f"{source}: the file has no 'CAPACITY :' line; give capacity=C (CLI: --capacity C)")
+    _check_demands_fit(layout.sections["DEMAND"], demand, cap, source)
     stem = re.sub(r"\.(vrp|txt)$", "", file_name.replace("\\", "/").rsplit("/", 1)[-1], flags=re.IGNORECASE)
     fields: dict[str, Any] = dict(
         travel_time=dist,
@@ -554,6 +555,17 @@ def parse_vrplib(
     data = _build(source, ready=np.zeros(size), due=np.full(size, horizon), **fields)
     worst = open_horizon(data.worst_travel_time, service)
     return data if worst <= horizon else data.replace(due=np.full(size, worst))
+
+
+def _check_demands_fit(sec: _Section, demand: NDArray[np.float64], capacity: float, source: str) -> None:
+    """A demand above the capacity, reported in the file's node ids and lines."""
+    problems: Problems = [
+        (no, f"node {i + 1}: demand {demand[i]:g} exceeds the vehicle capacity {capacity:g}")
+        for i, (no, _) in enumerate(sec.rows)
+        if demand[i] > capacity
+    ]
+    if problems:
+        raise InstanceFormatError(source, problems)
 
 
 def _parse_with_vrplib(text: str, source: str) -> dict[str, Any]:

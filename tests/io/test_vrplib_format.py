@@ -112,6 +112,8 @@ def test_overrides() -> None:
     with pytest.raises(InputError, match="no 'CAPACITY :' line"):
         parse_vrplib(TINY.replace("CAPACITY : 10\n", ""))
     assert parse_vrplib(TINY.replace("CAPACITY : 10\n", ""), capacity=10).capacity[0] == 10
+    with pytest.raises(InstanceFormatError, match=r"t.vrp, line 18: node 5: demand 6 exceeds the vehicle capacity 5"):
+        parse_vrplib(TINY, capacity=5, source="t.vrp")
 
 
 def test_fleet_from_file_name() -> None:
