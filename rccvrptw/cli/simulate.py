@@ -1,4 +1,4 @@
-"""``rccvrptw simulate INSTANCE SOLUTION.json``: Monte Carlo execution of a plan."""
+"""``rccvrptw simulate INSTANCE SOLUTION``: Monte Carlo execution of a plan (JSON or VRPLIB ``.sol``)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,9 @@ def register(sub: Any) -> None:
         "lateness, latency distribution and idle time. Exit 0 on success, 2 on bad input.",
     )
     add_instance_arguments(p)
-    p.add_argument("solution", metavar="SOLUTION.json", help="plan to simulate (as written by `rccvrptw solve`)")
+    p.add_argument(
+        "solution", metavar="SOLUTION", help="plan to simulate: JSON or .sol, as written by `rccvrptw solve --output`"
+    )
     p.add_argument("--samples", type=positive_int, default=10_000, metavar="N", help="executions (default 10000)")
     how = p.add_mutually_exclusive_group()
     how.add_argument(

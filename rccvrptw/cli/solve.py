@@ -80,7 +80,11 @@ def register(sub: Any) -> None:
     hgs.add_argument("--seed", type=nonnegative_int, help="random seed (default 0)")
     hgs.add_argument("--stats", metavar="FILE.csv", help="write per-iteration statistics as CSV")
     hgs.add_argument("--no-progress", action="store_true", help="do not show the search's progress")
-    p.add_argument("--output", metavar="FILE.json", help="write the result as JSON (atomically)")
+    p.add_argument(
+        "--output",
+        metavar="FILE",
+        help="write the result atomically: JSON, or a VRPLIB solution for a .sol file",
+    )
     p.add_argument(
         "--plot",
         metavar="FILE.png",
@@ -117,7 +121,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"{result.status} {result.objective if result.objective is not None else '-'}")
     else:
         print(result.summary())
-    if args.output:
+    if args.output and result.solution is None and args.output.lower().endswith(".sol"):
+        print(f"no solution ({result.status}): {args.output} not written (a .sol file holds routes)", file=sys.stderr)
+    elif args.output:
         doc = result.to_dict()
         doc["instance_file"] = str(args.instance)
         write_solution(doc, args.output)

@@ -86,3 +86,15 @@ def test_simulate_reads_sol_plan(tmp_path: Path, capsys: pytest.CaptureFixture[s
     capsys.readouterr()
     assert main(["simulate", TINY, str(plan), "--epsilon", "2", "--samples", "200", "--seed", "1"]) == 0
     assert "on-time rate: 100.0000% of visits" in capsys.readouterr().out
+
+
+def test_sol_output_without_a_plan_is_not_written(tmp_path, capsys) -> None:
+    """An infeasible instance has no routes: ``--output x.sol`` says so and writes nothing (exit 1)."""
+    from rccvrptw.cli import main
+
+    inst = tmp_path / "tight.txt"
+    inst.write_text("2\n0 50\n50 0\n0 100\n0 10\n")  # the customer cannot be reached by its due time
+    out = tmp_path / "plan.sol"
+    assert main(["solve", str(inst), "--vehicles", "1", "--capacity", "2", "--output", str(out)]) == 1
+    assert not out.exists()
+    assert "not written" in capsys.readouterr().err
