@@ -28,6 +28,7 @@ import pandas as pd
 
 from rccvrptw.bench.instances import Folder, read_solomon, solomon_fleet
 from rccvrptw.bench.results import ResultsWriter, as_frame, records
+from rccvrptw.bench.sweep import Backend, Case, Finished, run_sweep
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
@@ -42,13 +43,19 @@ __all__ = [
     "SOLOMON_SOLVERS",
     "exact_cases",
     "hgs_vs_milp",
+    "hgs_vs_milp_case",
+    "hgs_vs_milp_sweep",
     "hgs_vs_milp_table",
+    "large_case",
     "large_instance",
     "large_study",
+    "large_sweep",
     "load_optima",
     "reference_optimum",
+    "solomon_case",
     "solomon_cases",
     "solomon_study",
+    "solomon_sweep",
     "solomon_table",
     "solve_ortools",
     "summarize_hgs_vs_milp",
@@ -196,6 +203,77 @@ def _relative(objective: float | None, reference: float) -> float:
     return (objective - reference) / abs(reference) if math.isfinite(reference) else math.nan
 
 
+def hgs_vs_milp_sweep(
+    cases: Iterable[tuple[str, ProblemData]],
+    *,
+    epsilons: Sequence[float] = (0.0, 5.0),
+    seeds: int = 5,
+    time_limit: float = 2.0,
+    max_no_improvement: int = 1000,
+    milp_time_limit: float = 120.0,
+    optima: dict[tuple[str, float], float] | None = None,
+    instances: Sequence[str] | None = None,
+) -> list[Case]:
+    """The sweep of :func:`hgs_vs_milp`: one case per part × instance × ε (its reference, then every seed)."""
+    optima = optima or {}
+    out: list[Case] = []
+    seen: set[tuple[str, str, float]] = set()
+    for study, base in cases:
+        for eps in epsilons:
+            if (instances and base.name not in instances) or (study, base.name, eps) in seen:
+                continue
+            seen.add((study, base.name, eps))
+            data = base.replace(epsilon=eps)
+            key = dict(study=study, instance=data.name, vehicles=data.num_vehicles, epsilon=eps)
+            known = optima.get((data.name, eps))
+            args = (key, data, seeds, time_limit, max_no_improvement, milp_time_limit, known)
+            keys = tuple({**key, "seed": s} for s in range(seeds))
+            out.append(Case(f"{study} {data.name} eps={eps:g}", hgs_vs_milp_case, args, keys))
+    return out
+
+
+def hgs_vs_milp_case(
+    key: dict[str, Any],
+    data: ProblemData,
+    seeds: int,
+    time_limit: float,
+    max_no_improvement: int,
+    milp_time_limit: float,
+    known: float | None,
+    *,
+    done: frozenset[int] = frozenset(),
+) -> list[dict[str, Any]]:
+    """The rows of one instance at one ε: the reference optimum (``known``, or solved), then HGS per seed."""
+    from rccvrptw.solve import solve
+
+    if known is not None:
+        method, ref, ref_t = "csv", known, math.nan
+    else:
+        method, ref, ref_t = reference_optimum(data, milp_time_limit=milp_time_limit)
+    rows: list[dict[str, Any]] = []
+    for seed in (s for s in range(seeds) if s not in done):
+        res = solve(data, "hgs", time_limit=time_limit, max_no_improvement=max_no_improvement, seed=seed)
+        rel = _relative(res.objective, ref)
+        rows.append(
+            {
+                **key,
+                "n": data.num_customers,
+                "capacity": float(data.capacity.max()),
+                "reference_method": method,
+                "reference": ref,
+                "reference_runtime_s": ref_t,
+                "seed": seed,
+                "status": res.status,
+                "objective": res.objective,
+                "rel_diff": rel,
+                "matched": bool(math.isfinite(rel) and rel <= MATCH_TOL),
+                "runtime_s": res.runtime_s,
+                **_hgs_info(res, "time_to_best_s", "iterations", "compile_s"),
+            }
+        )
+    return rows
+
+
 def hgs_vs_milp(
     cases: Iterable[tuple[str, ProblemData]],
     *,
@@ -207,7 +285,8 @@ def hgs_vs_milp(
     optima: dict[tuple[str, float], float] | None = None,
     instances: Sequence[str] | None = None,
     writer: ResultsWriter | None = None,
-    progress: Callable[[dict[str, Any]], None] | None = None,
+    backend: Backend | None = None,
+    progress: Callable[[Finished], None] | None = None,
 ) -> pd.DataFrame:
     """HGS with seeds ``0..seeds-1`` against the proven optimum of every case at every ``ε``.
 
@@ -225,56 +304,26 @@ def hgs_vs_milp(
         Known optima by ``(instance, ε)`` (:func:`load_optima`), used instead of solving.
     instances
         Only these instance names.
-    writer, progress
-        Rows already written are skipped; new rows are appended and reported at once.
+    writer, backend, progress
+        Rows already written are skipped; new rows are appended as their case finishes
+        (:func:`~rccvrptw.bench.sweep.run_sweep`); where the cases run; called per finished case.
 
     Returns
     -------
     pandas.DataFrame
         The rows run now, columns :data:`MILP_COLUMNS`.
     """
-    from rccvrptw.solve import solve
-
-    optima = optima or {}
-    rows: list[dict[str, Any]] = []
-    seen: set[tuple[str, str, float]] = set()
-    for study, base in cases:
-        for eps in epsilons:
-            if (instances and base.name not in instances) or (study, base.name, eps) in seen:
-                continue
-            seen.add((study, base.name, eps))
-            data = base.replace(epsilon=eps)
-            key = dict(study=study, instance=data.name, vehicles=data.num_vehicles, epsilon=eps)
-            todo = [s for s in range(seeds) if writer is None or not writer.done(**key, seed=s)]
-            if not todo:
-                continue
-            if (data.name, eps) in optima:
-                method, ref, ref_t = "csv", optima[(data.name, eps)], math.nan
-            else:
-                method, ref, ref_t = reference_optimum(data, milp_time_limit=milp_time_limit)
-            for seed in todo:
-                res = solve(data, "hgs", time_limit=time_limit, max_no_improvement=max_no_improvement, seed=seed)
-                rel = _relative(res.objective, ref)
-                row = {
-                    **key,
-                    "n": data.num_customers,
-                    "capacity": float(data.capacity.max()),
-                    "reference_method": method,
-                    "reference": ref,
-                    "reference_runtime_s": ref_t,
-                    "seed": seed,
-                    "status": res.status,
-                    "objective": res.objective,
-                    "rel_diff": rel,
-                    "matched": bool(math.isfinite(rel) and rel <= MATCH_TOL),
-                    "runtime_s": res.runtime_s,
-                    **_hgs_info(res, "time_to_best_s", "iterations", "compile_s"),
-                }
-                if writer is not None:
-                    writer.write(row)
-                rows.append(row)
-                if progress:
-                    progress(row)
+    sweep = hgs_vs_milp_sweep(
+        cases,
+        epsilons=epsilons,
+        seeds=seeds,
+        time_limit=time_limit,
+        max_no_improvement=max_no_improvement,
+        milp_time_limit=milp_time_limit,
+        optima=optima,
+        instances=instances,
+    )
+    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
     return pd.DataFrame(rows, columns=list(MILP_COLUMNS))
 
 
@@ -427,6 +476,51 @@ def solve_ortools(data: ProblemData, time_limit: float, *, scale: float = 100.0)
 SOLOMON_SOLVERS = ("hgs", "ortools")
 
 
+def solomon_sweep(
+    cases: Iterable[ProblemData],
+    *,
+    solvers: Sequence[str] = SOLOMON_SOLVERS,
+    time_limit: float = 60.0,
+    seed: int = 0,
+) -> list[Case]:
+    """The sweep of :func:`solomon_study`: one case per instance and solver."""
+    unknown = [s for s in solvers if s not in SOLOMON_SOLVERS]
+    if unknown:
+        raise InputError(f"solvers: unknown {', '.join(map(repr, unknown))}; choose from {', '.join(SOLOMON_SOLVERS)}")
+    out: list[Case] = []
+    for data in cases:
+        for solver in solvers:
+            key = dict(instance=data.name, solver=solver, seed=seed, time_limit=time_limit)
+            out.append(Case(f"{data.name} {solver}", solomon_case, (key, data), (key,)))
+    return out
+
+
+def solomon_case(key: dict[str, Any], data: ProblemData, *, done: frozenset[int] = frozenset()) -> list[dict[str, Any]]:
+    """One row of the solomon study: ``key["solver"]`` on ``data`` for ``key["time_limit"]`` seconds."""
+    from rccvrptw.solve import solve
+
+    if done:
+        return []
+    time_limit, seed = float(key["time_limit"]), int(key["seed"])
+    if key["solver"] == "hgs":
+        res = solve(data, "hgs", time_limit=time_limit, seed=seed)
+        info = _hgs_info(res, "iterations", "move_evaluations_per_s", "compile_s")
+    else:
+        res, info = solve_ortools(data, time_limit), {}
+    row = {
+        **key,
+        "n": data.num_customers,
+        "vehicles": data.num_vehicles,
+        "capacity": float(data.capacity.max()),
+        "status": res.status,
+        "objective": res.objective,
+        "routes": len(res.solution.routes) if res.solution is not None else None,
+        "runtime_s": res.runtime_s,
+        **info,
+    }
+    return [row]
+
+
 def solomon_study(
     cases: Iterable[ProblemData],
     *,
@@ -434,7 +528,8 @@ def solomon_study(
     time_limit: float = 60.0,
     seed: int = 0,
     writer: ResultsWriter | None = None,
-    progress: Callable[[dict[str, Any]], None] | None = None,
+    backend: Backend | None = None,
+    progress: Callable[[Finished], None] | None = None,
 ) -> pd.DataFrame:
     """HGS and OR-Tools on every case with the same time limit: one row per instance and solver.
 
@@ -443,38 +538,8 @@ def solomon_study(
     pandas.DataFrame
         The rows run now, columns :data:`SOLOMON_COLUMNS`.
     """
-    from rccvrptw.solve import solve
-
-    unknown = [s for s in solvers if s not in SOLOMON_SOLVERS]
-    if unknown:
-        raise InputError(f"solvers: unknown {', '.join(map(repr, unknown))}; choose from {', '.join(SOLOMON_SOLVERS)}")
-    rows: list[dict[str, Any]] = []
-    for data in cases:
-        for solver in solvers:
-            key = dict(instance=data.name, solver=solver, seed=seed, time_limit=time_limit)
-            if writer is not None and writer.done(**key):
-                continue
-            if solver == "hgs":
-                res = solve(data, "hgs", time_limit=time_limit, seed=seed)
-                info = _hgs_info(res, "iterations", "move_evaluations_per_s", "compile_s")
-            else:
-                res, info = solve_ortools(data, time_limit), {}
-            row = {
-                **key,
-                "n": data.num_customers,
-                "vehicles": data.num_vehicles,
-                "capacity": float(data.capacity.max()),
-                "status": res.status,
-                "objective": res.objective,
-                "routes": len(res.solution.routes) if res.solution is not None else None,
-                "runtime_s": res.runtime_s,
-                **info,
-            }
-            if writer is not None:
-                writer.write(row)
-            rows.append(row)
-            if progress:
-                progress(row)
+    sweep = solomon_sweep(cases, solvers=solvers, time_limit=time_limit, seed=seed)
+    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
     return pd.DataFrame(rows, columns=list(SOLOMON_COLUMNS))
 
 
@@ -531,39 +596,37 @@ def large_instance(n: int = 1000, *, seed: int = 0, vehicles: int | None = None)
     )
 
 
-def large_study(
+def large_sweep(
     *,
     customers: int = 1000,
     instance_seed: int = 0,
     seed: int = 0,
     time_limit: float = 120.0,
     min_pop_size: int = 10,
-    writer: ResultsWriter | None = None,
-) -> pd.DataFrame:
-    """HGS on :func:`large_instance`: feasibility, iteration rate, move evaluations per second, peak memory.
+) -> list[Case]:
+    """The sweep of :func:`large_study`: its one case."""
+    name = f"random-n{customers}-s{instance_seed}"
+    key = dict(instance=name, seed=seed, time_limit=time_limit)
+    args = (key, customers, instance_seed, min_pop_size)
+    return [Case(name, large_case, args, (key,))]
 
-    The kernels are compiled first (``compile_s``), so the time limit is all search. The
-    population is smaller than the default (μ = ``min_pop_size``, λ = 2μ, initial population μ):
-    one local search takes seconds at this size.
 
-    Returns
-    -------
-    pandas.DataFrame
-        One row (none when ``writer`` has it already), columns :data:`LARGE_COLUMNS`.
-    """
+def large_case(
+    key: dict[str, Any], customers: int, instance_seed: int, min_pop_size: int, *, done: frozenset[int] = frozenset()
+) -> list[dict[str, Any]]:
+    """The row of :func:`large_study` (the peak memory is the process's that runs it)."""
     from rccvrptw.hgs import compile_kernels
     from rccvrptw.solve import solve
 
+    if done:
+        return []
     data = large_instance(customers, seed=instance_seed)
-    key = dict(instance=data.name, seed=seed, time_limit=time_limit)
-    if writer is not None and writer.done(**key):
-        return pd.DataFrame([], columns=list(LARGE_COLUMNS))
     compile_s = compile_kernels()
     res = solve(
         data,
         "hgs",
-        time_limit=time_limit,
-        seed=seed,
+        time_limit=float(key["time_limit"]),
+        seed=int(key["seed"]),
         min_pop_size=min_pop_size,
         generation_size=2 * min_pop_size,
         initial_size_factor=1,
@@ -585,6 +648,38 @@ def large_study(
         "compile_s": compile_s,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
-    if writer is not None:
-        writer.write(row)
-    return pd.DataFrame([row], columns=list(LARGE_COLUMNS))
+    return [row]
+
+
+def large_study(
+    *,
+    customers: int = 1000,
+    instance_seed: int = 0,
+    seed: int = 0,
+    time_limit: float = 120.0,
+    min_pop_size: int = 10,
+    writer: ResultsWriter | None = None,
+    backend: Backend | None = None,
+    progress: Callable[[Finished], None] | None = None,
+) -> pd.DataFrame:
+    """HGS on :func:`large_instance`: feasibility, iteration rate, move evaluations per second, peak memory.
+
+    The kernels are compiled first (``compile_s``), so the time limit is all search. The
+    population is smaller than the default (μ = ``min_pop_size``, λ = 2μ, initial population μ):
+    one local search takes seconds at this size. The run is one case of a sweep, so it can
+    run on a worker (``backend``); ``peak_rss_mb`` is then that worker's.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row (none when ``writer`` has it already), columns :data:`LARGE_COLUMNS`.
+    """
+    sweep = large_sweep(
+        customers=customers,
+        instance_seed=instance_seed,
+        seed=seed,
+        time_limit=time_limit,
+        min_pop_size=min_pop_size,
+    )
+    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
+    return pd.DataFrame(rows, columns=list(LARGE_COLUMNS))

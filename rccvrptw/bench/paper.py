@@ -5,7 +5,9 @@
 window regime. *Study B* — the paper's five Potvin–Bengio RC2 instances with ``K = 6``,
 ``c = 10``. ``rc2`` runs all 30 RC2 instances. Each at every requested ``ε`` and formulation;
 one row per instance × formulation × ε (:func:`run_cases`, a pandas DataFrame), appended to
-a :class:`~rccvrptw.bench.results.ResultsWriter` as soon as it is known. Summaries are
+a :class:`~rccvrptw.bench.results.ResultsWriter` as soon as it is known. Each solve is a case
+of a sweep (:func:`paper_sweep`), so the study runs in this process, on local worker
+processes or on a Dask cluster (:mod:`rccvrptw.bench.sweep`). Summaries are
 ``groupby`` tables (:func:`summary_table`, :func:`formulation_table`, :func:`speedups`).
 
 The ``formulation`` column names what was run: a formulation of ``method="milp"``
@@ -27,6 +29,7 @@ import pandas as pd
 from rccvrptw.bench.generate import generate_instance
 from rccvrptw.bench.instances import Folder, rc2_names, read_rc2
 from rccvrptw.bench.results import ResultsWriter, as_frame, records
+from rccvrptw.bench.sweep import Backend, Case, Finished, run_sweep
 from rccvrptw.errors import InputError
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
@@ -41,9 +44,11 @@ __all__ = [
     "formulation_table",
     "method_of",
     "paper_cases",
+    "paper_sweep",
     "proved",
     "rc2_cases",
     "run_cases",
+    "solve_case",
     "speedups",
     "summarize",
     "summary_table",
@@ -156,6 +161,55 @@ def check_formulations(names: Sequence[str]) -> list[str]:
     return list(dict.fromkeys(labels))
 
 
+def paper_sweep(
+    cases: Iterable[BenchCase],
+    *,
+    formulations: Sequence[str] = ("strong",),
+    epsilons: Sequence[float] = (0.0,),
+    time_limit: float | None = 60.0,
+    threads: int | None = None,
+    warm_start: str = "auto",
+) -> list[Case]:
+    """The sweep of :func:`run_cases`: one :class:`~rccvrptw.bench.sweep.Case` per instance × ε × formulation."""
+    labels = check_formulations(formulations)
+    out: list[Case] = []
+    for case in cases:
+        for eps in epsilons:
+            data = case.data.replace(epsilon=float(eps))
+            for label in labels:
+                key = dict(
+                    study=case.study,
+                    instance=case.instance,
+                    vehicles=data.num_vehicles,
+                    capacity=_cap_label(data),
+                    epsilon=float(eps),
+                    formulation=label,
+                )
+                args = (key, case.regime, data, label, time_limit, threads, warm_start)
+                out.append(Case(f"{case.instance} eps={float(eps):g} {label}", solve_case, args, (key,)))
+    return out
+
+
+def solve_case(
+    key: dict[str, Any],
+    regime: str,
+    data: ProblemData,
+    label: str,
+    time_limit: float | None,
+    threads: int | None,
+    warm_start: str,
+    *,
+    done: frozenset[int] = frozenset(),
+) -> list[dict[str, Any]]:
+    """One row of the study: ``data`` solved with ``label`` (run by a sweep, in any process)."""
+    if done:
+        return []
+    result = _solve(data, label, time_limit=time_limit, threads=threads, warm_start=warm_start)
+    row = {**key, **_result_columns(result)}
+    row.update(regime=regime, n=data.num_customers, time_limit=time_limit)
+    return [row]
+
+
 def run_cases(
     cases: Iterable[BenchCase],
     *,
@@ -165,7 +219,8 @@ def run_cases(
     threads: int | None = None,
     warm_start: str = "auto",
     writer: ResultsWriter | None = None,
-    progress: Callable[[dict[str, Any]], None] | None = None,
+    backend: Backend | None = None,
+    progress: Callable[[Finished], None] | None = None,
 ) -> pd.DataFrame:
     """Solve every case at every box ``ε`` with every formulation: one row per solve.
 
@@ -180,40 +235,29 @@ def run_cases(
     time_limit, threads, warm_start
         Options of every solve.
     writer
-        Rows already in it are skipped (``--resume``); new rows are appended at once.
+        Rows already in it are skipped (``--resume``); new rows are appended at once, and the
+        file is put in case order at the end (:func:`~rccvrptw.bench.sweep.run_sweep`).
+    backend
+        Where the solves run (default in this process; :class:`~rccvrptw.bench.sweep.Processes`,
+        :class:`~rccvrptw.bench.sweep.Dask`).
     progress
-        Called with every new row.
+        Called with every finished solve.
 
     Returns
     -------
     pandas.DataFrame
         The rows solved now, columns :data:`COLUMNS`.
     """
-    labels = check_formulations(formulations)
-    written: list[dict[str, Any]] = []
-    for case in cases:
-        for eps in epsilons:
-            data = case.data.replace(epsilon=float(eps))
-            for label in labels:
-                key = dict(
-                    study=case.study,
-                    instance=case.instance,
-                    vehicles=data.num_vehicles,
-                    capacity=_cap_label(data),
-                    epsilon=float(eps),
-                    formulation=label,
-                )
-                if writer is not None and writer.done(**key):
-                    continue
-                result = _solve(data, label, time_limit=time_limit, threads=threads, warm_start=warm_start)
-                row = {**key, **_result_columns(result)}
-                row.update(regime=case.regime, n=data.num_customers, time_limit=time_limit)
-                if writer is not None:
-                    writer.write(row)
-                written.append(row)
-                if progress:
-                    progress(row)
-    return pd.DataFrame(written, columns=list(COLUMNS))
+    sweep = paper_sweep(
+        cases,
+        formulations=formulations,
+        epsilons=epsilons,
+        time_limit=time_limit,
+        threads=threads,
+        warm_start=warm_start,
+    )
+    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
+    return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
 def _solve(data: ProblemData, label: str, *, time_limit: float | None, threads: int | None, warm_start: str) -> Result:

@@ -1,17 +1,22 @@
 """Result tables of benchmark runs: CSV appended row by row, flushed, resumable.
 
 An interrupted run keeps every finished row; ``resume`` skips rows whose key is present.
+Only the driver of a sweep writes (:mod:`rccvrptw.bench.sweep`); whole-file rewrites (a new
+file, dropping a torn last line, the final ordering of a sweep) are atomic.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+
+from rccvrptw.io.atomic import atomic_write_text
 
 __all__ = ["ResultsWriter", "as_frame", "read_rows", "records"]
 
@@ -70,29 +75,25 @@ class ResultsWriter:
             raise ValueError(f"key columns {missing} are not columns")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         existing = read_rows(self.path) if resume else []
-        self._done = {self._key_of(r) for r in existing}
-        if resume and self.path.exists():
-            self._rewrite(existing)  # drops a torn last line left by an interrupt
-        else:
-            self._rewrite([])
+        self._done = {self.key_of(r) for r in existing}
+        self.rewrite(existing)  # a new file, or the old one without a torn last line
 
-    def _key_of(self, row: Mapping[str, Any]) -> tuple[str, ...]:
+    def key_of(self, row: Mapping[str, Any]) -> tuple[str, ...]:
+        """The key of ``row`` as written in the file (its key columns, formatted)."""
         return tuple(_fmt(row.get(k, "")) for k in self.key)
 
-    def _rewrite(self, rows: Iterable[Mapping[str, Any]]) -> None:
-        tmp = self.path.with_name(f".{self.path.name}.tmp")
-        with tmp.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore")
-            w.writeheader()
-            for r in rows:
-                w.writerow({c: r.get(c, "") for c in self.columns})
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, self.path)
+    def rewrite(self, rows: Iterable[Mapping[str, Any]]) -> None:
+        """Replace the file by the header and ``rows``, atomically."""
+        text = io.StringIO(newline="")
+        w = csv.DictWriter(text, fieldnames=self.columns, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({c: _fmt(r.get(c, "")) for c in self.columns})
+        atomic_write_text(self.path, text.getvalue())
 
     def done(self, **key: Any) -> bool:
         """True when a row with this key is already in the file."""
-        return self._key_of(key) in self._done
+        return self.key_of(key) in self._done
 
     def write(self, row: Mapping[str, Any]) -> None:
         """Append one row and flush it to disk."""
@@ -101,7 +102,7 @@ class ResultsWriter:
             w.writerow({c: _fmt(row.get(c, "")) for c in self.columns})
             fh.flush()
             os.fsync(fh.fileno())
-        self._done.add(self._key_of(row))
+        self._done.add(self.key_of(row))
 
     def rows(self) -> list[dict[str, str]]:
         """Every row in the file."""

@@ -11,7 +11,8 @@ box plan has none.
 Planning (:data:`PLANNERS`): exact enumeration for tiny instances, else the MILP's
 ``strong`` formulation, else HGS — the first method whose ``supports`` accepts the
 instance; when none does, the row is skipped with the reasons logged. :func:`run_study`
-returns the rows as a pandas DataFrame, :func:`robustness_table` groups them per plan.
+returns the rows as a pandas DataFrame, :func:`robustness_table` groups them per plan. Each
+instance is one case of a sweep (:func:`robustness_sweep`, :mod:`rccvrptw.bench.sweep`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import pandas as pd
 
 from rccvrptw.bench.instances import Folder, read_rc2
 from rccvrptw.bench.results import ResultsWriter, as_frame, records
+from rccvrptw.bench.sweep import Backend, Case, Finished, run_sweep
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
@@ -43,6 +45,8 @@ __all__ = [
     "format_table",
     "load_study_instance",
     "plan_instance",
+    "robustness_case",
+    "robustness_sweep",
     "robustness_table",
     "run_study",
     "synthetic_instance",
@@ -293,6 +297,108 @@ def _simulated(data: ProblemData, solution: Solution, samples: int, distribution
     }
 
 
+def _check_study(samples: int, epsilons: Sequence[float], gammas: Sequence[int]) -> None:
+    if samples < 1:
+        raise InputError(f"samples: need at least 1, got {samples}")
+    if any(int(g) != g or g < 1 for g in gammas):
+        raise InputError(f"gammas: budgets must be positive integers, got {list(gammas)}")
+    bad = [eps for eps in epsilons if not (math.isfinite(eps) and eps > 0)]
+    if bad:
+        raise InputError(f"epsilon levels must be positive numbers, got {bad[0]!r}")
+
+
+def _keys(name: str, eps: float, gammas: Sequence[int], relative: bool) -> list[dict[str, Any]]:
+    """Row keys of one instance at one level, plan by plan, sample set by sample set."""
+    sets = [label for label, _ in _sets(eps, gammas, relative)]
+    return [
+        dict(instance=name, epsilon=eps, relative=relative, plan=plan, sample_set=sset)
+        for plan in sets
+        for sset in sets[1:]
+    ]
+
+
+def robustness_sweep(
+    instances: Sequence[ProblemData],
+    epsilons: Sequence[float],
+    gammas: Sequence[int],
+    *,
+    relative: bool = False,
+    samples: int = 10_000,
+    distribution: str = "uniform",
+    seed: int = 0,
+    time_limit: float | None = 60.0,
+) -> list[Case]:
+    """The sweep of :func:`run_study`: one case per instance (its nominal plan serves every ε)."""
+    _check_study(samples, epsilons, gammas)
+    out: list[Case] = []
+    for base in instances:
+        keys = tuple(k for eps in epsilons for k in _keys(base.name, eps, gammas, relative))
+        args = (base, tuple(epsilons), tuple(gammas), relative, samples, distribution, seed, time_limit)
+        out.append(Case(base.name, robustness_case, args, keys))
+    return out
+
+
+def robustness_case(
+    base: ProblemData,
+    epsilons: Sequence[float],
+    gammas: Sequence[int],
+    relative: bool,
+    samples: int,
+    distribution: str,
+    seed: int,
+    time_limit: float | None,
+    *,
+    done: frozenset[int] = frozenset(),
+) -> list[dict[str, Any]]:
+    """The rows of one instance: plan every set at every level, simulate every plan on every set.
+
+    ``done`` indexes the rows (in the order of :func:`robustness_sweep`'s keys) already
+    written: a level whose rows are all written is not planned again.
+    """
+    rows: list[dict[str, Any]] = []
+    nominal_plan: PlanOutcome | None = None  # it does not depend on ε: solved once
+    index = 0
+    for eps in epsilons:
+        sets = _sets(eps, gammas, relative)
+        keys = _keys(base.name, eps, gammas, relative)
+        todo = [index + i not in done for i in range(len(keys))]
+        index += len(keys)
+        if not any(todo):
+            continue
+        outcomes = []
+        for label, uset in sets:
+            if label == "nominal" and nominal_plan is not None:
+                outcome = nominal_plan
+            else:
+                outcome = plan_instance(uset.apply(base), time_limit=time_limit)
+                nominal_plan = outcome if label == "nominal" else nominal_plan
+            outcomes.append(outcome)
+        arcs = [a for o in outcomes if o.solution is not None for a in _plan_arcs(o.solution, base.return_to_depot)]
+        box_data = sets[-1][1].apply(base)
+        bank = _box_bank(box_data, arcs, samples, distribution, seed) if arcs else {}
+        pairs = [(outcome, sset, uset) for outcome in outcomes for sset, uset in sets[1:]]
+        for (outcome, sset, uset), key, wanted in zip(pairs, keys, todo):
+            if not wanted:
+                continue
+            row: dict[str, Any] = {
+                **key,
+                "customers": base.num_customers,
+                "gamma": outcome.gamma if outcome.label.startswith("budget") else None,
+                "method": outcome.method,
+                "status": outcome.status,
+                "solve_time_s": round(outcome.solve_time_s, 4),
+                "objective": outcome.objective,
+                "samples": samples,
+                "distribution": distribution,
+                "reason": outcome.reason,
+            }
+            if outcome.solution is not None:
+                law: Any = bank if sset == "box" else distribution
+                row.update(_simulated(uset.apply(base), outcome.solution, samples, law, seed))
+            rows.append(row)
+    return rows
+
+
 def run_study(
     instances: Sequence[ProblemData],
     epsilons: Sequence[float],
@@ -304,7 +410,8 @@ def run_study(
     seed: int = 0,
     time_limit: float | None = 60.0,
     writer: ResultsWriter | None = None,
-    progress: Callable[[str], None] | None = None,
+    backend: Backend | None = None,
+    progress: Callable[[Finished], None] | None = None,
 ) -> pd.DataFrame:
     """Plan and simulate: one row per (instance, ε, plan, sample set).
 
@@ -323,74 +430,28 @@ def run_study(
         Seconds per solve.
     writer
         Rows already in it are skipped (plans are solved only when one of their rows is
-        missing); new rows are appended at once.
+        missing); new rows are appended as soon as their instance is done.
+    backend
+        Where the instances run (:mod:`rccvrptw.bench.sweep`; default this process).
     progress
-        Called with one line per plan.
+        Called with every finished instance.
 
     Returns
     -------
     pandas.DataFrame
         The rows computed now, columns :data:`COLUMNS`.
     """
-    if samples < 1:
-        raise InputError(f"samples: need at least 1, got {samples}")
-    if any(int(g) != g or g < 1 for g in gammas):
-        raise InputError(f"gammas: budgets must be positive integers, got {list(gammas)}")
-    bad = [eps for eps in epsilons if not (math.isfinite(eps) and eps > 0)]
-    if bad:
-        raise InputError(f"epsilon levels must be positive numbers, got {bad[0]!r}")
-    rows: list[dict[str, Any]] = []
-    for base in instances:
-        nominal_plan: PlanOutcome | None = None  # it does not depend on ε: solved once
-        for eps in epsilons:
-            sets = _sets(eps, gammas, relative)
-            keys = {
-                (plan, sset): dict(instance=base.name, epsilon=eps, relative=relative, plan=plan, sample_set=sset)
-                for plan, _ in sets
-                for sset, _ in sets[1:]
-            }
-            if writer is not None and all(writer.done(**k) for k in keys.values()):
-                continue
-            outcomes = []
-            for label, uset in sets:
-                if label == "nominal" and nominal_plan is not None:
-                    outcome = nominal_plan
-                else:
-                    outcome = plan_instance(uset.apply(base), time_limit=time_limit)
-                    nominal_plan = outcome if label == "nominal" else nominal_plan
-                outcomes.append(outcome)
-                if progress:
-                    obj = "-" if outcome.objective is None else f"{outcome.objective:.2f}"
-                    progress(
-                        f"{base.name} ε={eps:g}{'·d̄' if relative else ''} {label}: {outcome.status} {obj} "
-                        f"({outcome.method}, {outcome.solve_time_s:.1f} s)"
-                    )
-            arcs = [a for o in outcomes if o.solution is not None for a in _plan_arcs(o.solution, base.return_to_depot)]
-            box_data = sets[-1][1].apply(base)
-            bank = _box_bank(box_data, arcs, samples, distribution, seed) if arcs else {}
-            for outcome in outcomes:
-                for sset, uset in sets[1:]:
-                    key = keys[(outcome.label, sset)]
-                    if writer is not None and writer.done(**key):
-                        continue
-                    row: dict[str, Any] = {
-                        **key,
-                        "customers": base.num_customers,
-                        "gamma": outcome.gamma if outcome.label.startswith("budget") else None,
-                        "method": outcome.method,
-                        "status": outcome.status,
-                        "solve_time_s": round(outcome.solve_time_s, 4),
-                        "objective": outcome.objective,
-                        "samples": samples,
-                        "distribution": distribution,
-                        "reason": outcome.reason,
-                    }
-                    if outcome.solution is not None:
-                        law: Any = bank if sset == "box" else distribution
-                        row.update(_simulated(uset.apply(base), outcome.solution, samples, law, seed))
-                    rows.append(row)
-                    if writer is not None:
-                        writer.write(row)
+    sweep = robustness_sweep(
+        instances,
+        epsilons,
+        gammas,
+        relative=relative,
+        samples=samples,
+        distribution=distribution,
+        seed=seed,
+        time_limit=time_limit,
+    )
+    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 

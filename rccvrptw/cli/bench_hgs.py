@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable, Sequence
+from functools import partial
 from typing import Any
 
 from rccvrptw.cli.arguments import comma_list, nonnegative_int, positive_float, positive_int
@@ -65,7 +67,7 @@ def register(studies: Any) -> None:
     r.add_argument(
         "--min-pop-size", type=positive_int, default=10, help="HGS μ (default 10; initial population μ, λ = 2μ)"
     )
-    add_output_arguments(r, "results/bench_large.csv", quiet=False)
+    add_output_arguments(r, "results/bench_large.csv")
     r.set_defaults(func=run_large)
 
 
@@ -76,23 +78,57 @@ def _num(x: Any) -> float:
         return math.nan
 
 
+def _milp_line(row: dict[str, Any]) -> str:
+    return (
+        f"{row['study']:4} {row['instance']:24} eps={row['epsilon']:<4g} seed={row['seed']} "
+        f"ref={row['reference']:.4f} hgs={_num(row['objective']):.4f} t_best={_num(row['time_to_best_s']):.3f}s"
+    )
+
+
+def _solomon_line(row: dict[str, Any]) -> str:
+    return (
+        f"{row['instance']:6} {row['solver']:8} {row['status']:12} {_num(row['objective']):12.2f} "
+        f"{row['runtime_s']:7.1f}s"
+    )
+
+
+def _large_line(row: dict[str, Any]) -> str:
+    return f"{row['instance']} {row['status']} objective={_num(row['objective']):.2f} {row['runtime_s']:.1f}s"
+
+
+def _lines(line: Callable[[dict[str, Any]], str]) -> Callable[[Any], list[str]]:
+    return lambda finished: [line(row) for row in finished.rows]
+
+
+def _run(
+    args: argparse.Namespace,
+    columns: Sequence[str],
+    key: Sequence[str],
+    study: Callable[..., Any],
+    line: Callable[[dict[str, Any]], str],
+    title: str,
+) -> tuple[int | None, Any]:
+    """Run ``study(writer=..., backend=..., progress=...)`` into ``--output``; (exit code or None, writer)."""
+    from rccvrptw.bench.results import ResultsWriter
+    from rccvrptw.cli.bench import backend_of, run_sweep_command
+
+    backend = backend_of(args)
+    writer = ResultsWriter(args.output, columns, key, resume=args.resume)
+
+    def call(**how: Any) -> None:
+        study(writer=writer, **how)
+
+    return run_sweep_command(args, call, _lines(line), backend=backend, title=title), writer
+
+
 def run_hgs_vs_milp(args: argparse.Namespace) -> int:
     """``rccvrptw bench hgs-vs-milp``."""
     from rccvrptw.bench.hgs import MILP_COLUMNS, MILP_KEY, exact_cases, hgs_vs_milp, load_optima, summarize_hgs_vs_milp
-    from rccvrptw.bench.results import ResultsWriter
 
     optima = load_optima(args.optima) if args.optima else {}
-    cases = exact_cases(args.parts, seeds_a=args.paper_seeds, directory=args.data_dir)
-    writer = ResultsWriter(args.output, MILP_COLUMNS, MILP_KEY, resume=args.resume)
-
-    def show(row: dict[str, Any]) -> None:
-        print(
-            f"{row['study']:4} {row['instance']:24} eps={row['epsilon']:<4g} seed={row['seed']} "
-            f"ref={row['reference']:.4f} hgs={_num(row['objective']):.4f} t_best={_num(row['time_to_best_s']):.3f}s",
-            flush=True,
-        )
-
-    hgs_vs_milp(
+    cases = list(exact_cases(args.parts, seeds_a=args.paper_seeds, directory=args.data_dir))
+    study = partial(
+        hgs_vs_milp,
         cases,
         epsilons=args.epsilons,
         seeds=args.seeds,
@@ -101,9 +137,10 @@ def run_hgs_vs_milp(args: argparse.Namespace) -> int:
         milp_time_limit=args.milp_time_limit,
         optima=optima,
         instances=args.instances,
-        writer=writer,
-        progress=None if args.quiet else show,
     )
+    code, writer = _run(args, MILP_COLUMNS, MILP_KEY, study, _milp_line, "bench hgs-vs-milp")
+    if code is not None:
+        return code
     print(summarize_hgs_vs_milp(writer.rows()))
     return 0
 
@@ -111,47 +148,35 @@ def run_hgs_vs_milp(args: argparse.Namespace) -> int:
 def run_solomon(args: argparse.Namespace) -> int:
     """``rccvrptw bench solomon``."""
     from rccvrptw.bench.hgs import SOLOMON_COLUMNS, SOLOMON_KEY, solomon_cases, solomon_study, summarize_solomon
-    from rccvrptw.bench.results import ResultsWriter
 
     cases = list(solomon_cases(args.instances, directory=args.data_dir))
-    writer = ResultsWriter(args.output, SOLOMON_COLUMNS, SOLOMON_KEY, resume=args.resume)
-
-    def show(row: dict[str, Any]) -> None:
-        print(
-            f"{row['instance']:6} {row['solver']:8} {row['status']:12} {_num(row['objective']):12.2f} "
-            f"{row['runtime_s']:7.1f}s",
-            flush=True,
-        )
-
-    solomon_study(
-        cases,
-        solvers=args.solvers,
-        time_limit=args.time_limit,
-        seed=args.seed,
-        writer=writer,
-        progress=None if args.quiet else show,
-    )
+    study = partial(solomon_study, cases, solvers=args.solvers, time_limit=args.time_limit, seed=args.seed)
+    code, writer = _run(args, SOLOMON_COLUMNS, SOLOMON_KEY, study, _solomon_line, "bench solomon")
+    if code is not None:
+        return code
     print(summarize_solomon(writer.rows()))
     return 0
 
 
 def run_large(args: argparse.Namespace) -> int:
     """``rccvrptw bench large``."""
-    from rccvrptw.bench.hgs import LARGE_COLUMNS, LARGE_KEY, large_study
-    from rccvrptw.bench.results import ResultsWriter, records
+    from rccvrptw.bench.hgs import LARGE_COLUMNS, LARGE_KEY, large_study, large_sweep
 
-    writer = ResultsWriter(args.output, LARGE_COLUMNS, LARGE_KEY, resume=args.resume)
-    table = large_study(
+    options = dict(
         customers=args.customers,
         instance_seed=args.instance_seed,
         seed=args.seed,
         time_limit=args.time_limit,
         min_pop_size=args.min_pop_size,
-        writer=writer,
     )
-    if table.empty:
-        print("already done")
-        return 0
-    row = records(table)[0]
+    code, writer = _run(args, LARGE_COLUMNS, LARGE_KEY, partial(large_study, **options), _large_line, "bench large")
+    if code is not None:
+        return code
+    (case,) = large_sweep(**options)
+    rows = [r for r in writer.rows() if writer.key_of(r) == writer.key_of(case.keys[0])]
+    if not rows:
+        print("no row")
+        return 1
+    row = rows[0]
     print(", ".join(f"{k}={row[k]}" for k in LARGE_COLUMNS))
     return 0 if row["status"] == "feasible" else 1

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
 from typing import Any
 
 from rccvrptw.cli.arguments import comma_list, positive_float, positive_int
@@ -94,24 +93,21 @@ def _num(value: Any) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _progress(args: argparse.Namespace) -> Callable[[dict[str, Any]], None] | None:
-    if args.quiet:
-        return None
+def _row_line(row: dict[str, Any]) -> str:
+    obj, gap = _num(row.get("objective")), _num(row.get("gap"))
+    return (
+        f"{row['instance']:<24} K={row['vehicles']:<3} eps={row['epsilon']:<4g} {row['formulation']:<12} "
+        f"{row['status']:<11} obj={'-' if obj is None else f'{obj:.2f}':<10} "
+        f"gap={'-' if gap is None else f'{gap:.2e}':<9} {float(row['runtime_s']):7.2f} s"
+    )
 
-    def show(row: dict[str, Any]) -> None:
-        obj, gap = _num(row.get("objective")), _num(row.get("gap"))
-        print(
-            f"{row['instance']:<24} K={row['vehicles']:<3} eps={row['epsilon']:<4g} {row['formulation']:<12} "
-            f"{row['status']:<11} obj={'-' if obj is None else f'{obj:.2f}':<10} "
-            f"gap={'-' if gap is None else f'{gap:.2e}':<9} {float(row['runtime_s']):7.2f} s",
-            flush=True,
-        )
 
-    return show
+def _describe(finished: Any) -> list[str]:
+    return [_row_line(row) for row in finished.rows]
 
 
 def _options(args: argparse.Namespace, epsilons: list[float]) -> dict[str, Any]:
-    """The :func:`rccvrptw.bench.paper.run_cases` options given on the command line."""
+    """The :func:`rccvrptw.bench.paper.paper_sweep` options given on the command line."""
     from rccvrptw.bench.paper import check_formulations
 
     try:
@@ -124,8 +120,24 @@ def _options(args: argparse.Namespace, epsilons: list[float]) -> dict[str, Any]:
         time_limit=args.time_limit,
         threads=args.threads,
         warm_start=args.warm_start,
-        progress=_progress(args),
     )
+
+
+def _sweep(args: argparse.Namespace, cases: list[Any], study: str) -> int:
+    """Run the sweep (``--jobs`` / ``--dask``, with progress) into ``--output``, then summarise and plot."""
+    from rccvrptw.bench.paper import COLUMNS, KEY
+    from rccvrptw.bench.results import ResultsWriter
+    from rccvrptw.bench.sweep import run_sweep
+    from rccvrptw.cli.bench import backend_of, run_sweep_command
+
+    backend = backend_of(args)
+    writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
+
+    def study_call(**how: Any) -> None:
+        run_sweep(cases, writer=writer, **how)
+
+    code = run_sweep_command(args, study_call, _describe, backend=backend, title=f"bench {study}")
+    return code if code is not None else _finish(args, writer, study)
 
 
 def _finish(args: argparse.Namespace, writer: Any, study: str) -> int:
@@ -166,8 +178,7 @@ def _paper_a_cases(args: argparse.Namespace) -> Any:
 
 def run_paper(args: argparse.Namespace) -> int:
     """``rccvrptw bench paper``."""
-    from rccvrptw.bench.paper import COLUMNS, KEY, PAPER_RC2, rc2_cases, run_cases
-    from rccvrptw.bench.results import ResultsWriter
+    from rccvrptw.bench.paper import PAPER_RC2, paper_sweep, rc2_cases
 
     options = _options(args, args.epsilon if args.epsilon is not None else [0.0, 5.0])
     cases_a = _paper_a_cases(args) if "A" in args.part else []
@@ -182,16 +193,12 @@ def run_paper(args: argparse.Namespace) -> int:
         if "B" in args.part
         else []
     )
-    writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
-    run_cases(cases_a, writer=writer, **options)
-    run_cases(cases_b, writer=writer, **options)
-    return _finish(args, writer, "paper")
+    return _sweep(args, paper_sweep([*cases_a, *cases_b], **options), "paper")
 
 
 def run_rc2(args: argparse.Namespace) -> int:
     """``rccvrptw bench rc2``."""
-    from rccvrptw.bench.paper import COLUMNS, KEY, rc2_cases, run_cases
-    from rccvrptw.bench.results import ResultsWriter
+    from rccvrptw.bench.paper import paper_sweep, rc2_cases
 
     options = _options(args, args.epsilon if args.epsilon is not None else [0.0])
     cases = rc2_cases(
@@ -201,6 +208,4 @@ def run_rc2(args: argparse.Namespace) -> int:
         capacity=args.capacity or 10.0,
         study="rc2",
     )
-    writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
-    run_cases(cases, writer=writer, **options)
-    return _finish(args, writer, "rc2")
+    return _sweep(args, paper_sweep(cases, **options), "rc2")

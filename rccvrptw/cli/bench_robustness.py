@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 from rccvrptw.cli.arguments import nonnegative_int, positive_float, positive_int
+from rccvrptw.cli.bench import add_output_arguments
 
 __all__ = ["register", "run"]
 
@@ -49,45 +49,60 @@ def register(studies: Any) -> None:
     p.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform", help="deviation law (default uniform)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     p.add_argument("--time-limit", type=positive_float, default=60.0, help="seconds per solve (default 60)")
-    p.add_argument(
-        "--output", default="results/robustness.csv", metavar="CSV", help="results CSV (default %(default)s)"
-    )
-    p.add_argument("--resume", action="store_true", help="keep the CSV's rows and run only the missing ones")
+    add_output_arguments(p, "results/robustness.csv")
     p.add_argument(
         "--plot",
         metavar="PNG|DIR",
         help="also draw worst-case objective vs on-time rate and latency (a .png file, or a folder)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=run)
+
+
+def _describe(finished: Any) -> list[str]:
+    """One line per plan of the finished instance: level, set, status, objective, method, solve time."""
+    lines = []
+    for row in finished.rows:
+        if row["sample_set"] != "box":
+            continue
+        obj = "-" if row["objective"] is None else f"{float(row['objective']):.2f}"
+        level = f"{row['epsilon']:g}{'·d̄' if row['relative'] else ''}"
+        lines.append(
+            f"{row['instance']} ε={level} {row['plan']}: {row['status']} {obj} "
+            f"({row['method']}, {float(row['solve_time_s']):.1f} s)"
+        )
+    return lines
 
 
 def run(args: argparse.Namespace) -> int:
     """``rccvrptw bench robustness``; returns the exit code."""
     from rccvrptw.bench.results import ResultsWriter
     from rccvrptw.bench.robustness import COLUMNS, KEY, format_table, load_study_instance, run_study
+    from rccvrptw.cli.bench import backend_of, run_sweep_command
 
     instances = [
         load_study_instance(s, vehicles=args.vehicles, capacity=args.capacity, directory=args.data_dir)
         for s in args.instances
     ]
+    backend = backend_of(args)
     writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
 
-    def progress(line: str) -> None:
-        print(line, file=sys.stderr, flush=True)
+    def study(**how: Any) -> None:
+        run_study(
+            instances,
+            args.epsilon,
+            args.gammas,
+            relative=args.relative,
+            samples=args.samples,
+            distribution=args.distribution,
+            seed=args.seed,
+            time_limit=args.time_limit,
+            writer=writer,
+            **how,
+        )
 
-    run_study(
-        instances,
-        args.epsilon,
-        args.gammas,
-        relative=args.relative,
-        samples=args.samples,
-        distribution=args.distribution,
-        seed=args.seed,
-        time_limit=args.time_limit,
-        writer=writer,
-        progress=None if args.quiet else progress,
-    )
+    code = run_sweep_command(args, study, _describe, backend=backend, title="bench robustness")
+    if code is not None:
+        return code
     rows = writer.rows()
     print(format_table(rows))
     print(f"wrote {args.output} ({len(rows)} rows)")
