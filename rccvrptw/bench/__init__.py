@@ -4,5 +4,7 @@
 (HGS against proven optima and OR-Tools), :mod:`~rccvrptw.bench.robustness` (the price of
 robustness, simulated); instances from :mod:`~rccvrptw.bench.generate` and the bundled files
 of :mod:`~rccvrptw.bench.instances`; incremental, resumable CSVs by
-:mod:`~rccvrptw.bench.results`. The ``rccvrptw bench`` command lines are in ``rccvrptw.cli``.
+:mod:`~rccvrptw.bench.results`. Every study is a list of cases run by
+:mod:`~rccvrptw.bench.sweep` in this process, on local worker processes or on a Dask cluster.
+The ``rccvrptw bench`` command lines are in ``rccvrptw.cli``.
 """

@@ -256,7 +256,7 @@ def run_cases(
         threads=threads,
         warm_start=warm_start,
     )
-    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
+    rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress, threads=threads or 1)
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 

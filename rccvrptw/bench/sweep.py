@@ -17,6 +17,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import signal
 import time
 import uuid
 from collections.abc import Callable, Mapping, Sequence
@@ -153,13 +154,12 @@ Backend = Sequential | Processes | Dask
 
 
 def oversubscription(concurrent: int, cores: int | None, *, where: str = "this machine") -> str | None:
-    """The warning for ``concurrent`` timed cases on ``cores`` cores, or ``None`` when they fit."""
+    """The warning for timed cases needing ``concurrent`` cores at a time on ``cores``, or ``None`` when they fit."""
     if cores is None or concurrent <= cores:
         return None
     return (
-        f"{concurrent} cases at a time on {cores} cores of {where}: the cases compete for cores, so their "
-        "timings (and what a time limit lets a solver find) are distorted; use at most "
-        f"{cores} workers for a timing study"
+        f"{concurrent} solver threads at a time on the {cores} cores of {where}: the cases compete for cores, so "
+        "their timings (and what a time limit lets a solver find) are distorted; use fewer workers for a timing study"
     )
 
 
@@ -170,6 +170,7 @@ def run_sweep(
     backend: Backend | None = None,
     progress: Callable[[Finished], None] | None = None,
     timed: bool = True,
+    threads: int = 1,
 ) -> list[Row]:
     """Run every case that still has a row missing from ``writer``; return the rows computed now.
 
@@ -188,8 +189,10 @@ def run_sweep(
         ``start(total, initial)`` method, that is called first with the number of cases and
         of those already done.
     timed
-        The study's results include timings or depend on a time limit: warn (log) when more
-        cases run at a time than there are cores.
+        The study's results include timings or depend on a time limit: warn (log) when the
+        cases running at a time need more cores than there are.
+    threads
+        Threads each case uses (a solver's ``threads`` option), counted in that check.
 
     Returns
     -------
@@ -205,51 +208,61 @@ def run_sweep(
         When the Dask scheduler cannot be reached, or the ``dask`` extra is missing.
     """
     backend = backend or Sequential()
-    keyed = [[writer.done(**k) if writer is not None else False for k in case.keys] for case in cases]
-    todo = [
-        (index, frozenset(i for i, d in enumerate(flags) if d)) for index, flags in enumerate(keyed) if not all(flags)
-    ]
-    total, initial = len(cases), len(cases) - len(todo)
-    start = time.perf_counter()
-    computed: list[Row] = []
-
-    def finish(index: int, rows: list[Row]) -> None:
-        case = cases[index]
-        _check_rows(case, rows, writer, finished[0] + initial, total)
-        for row in rows:
-            if writer is not None:
-                writer.write(row)
-            computed.append(row)
-        finished[0] += 1
-        if progress is not None:
-            progress(Finished(case, rows, initial + finished[0], total, initial, time.perf_counter() - start))
-
-    finished = [0]
+    driver = _Driver(cases, writer, progress)
     start_display = getattr(progress, "start", None)
     if callable(start_display):
-        start_display(total, initial)
-    if todo:
+        start_display(driver.total, driver.initial)
+    if driver.todo:
         if isinstance(backend, Dask):
-            _run_dask(backend, cases, todo, finish, timed)
+            _run_dask(backend, driver, timed, threads)
         elif isinstance(backend, Processes) and backend.jobs > 1:
-            _run_processes(backend, cases, todo, finish, timed)
+            _run_processes(backend, driver, timed, threads)
         else:
-            for index, done in todo:
+            for index, done in driver.todo:
                 case = cases[index]
-                finish(index, case.run(*case.args, done=done))
+                driver.finish(index, case.run(*case.args, done=done))
     if writer is not None:
         _rewrite_in_case_order(writer, cases)
-    return computed
+    return driver.computed
 
 
-def _check_rows(case: Case, rows: list[Row], writer: ResultsWriter | None, finished: int, total: int) -> None:
-    """A case writes only rows it declared (so that resume and the final order know them)."""
-    if writer is None:
-        return
-    declared = {writer.key_of(k) for k in case.keys}
-    stray = [writer.key_of(r) for r in rows if writer.key_of(r) not in declared]
-    if stray:
-        raise SweepError(f"case {case.label!r} returned rows it did not declare: {stray[:3]}", finished, total)
+class _Driver:
+    """The driver's side of a sweep: what is left to run, and every finished case's rows into the writer."""
+
+    def __init__(
+        self, cases: Sequence[Case], writer: ResultsWriter | None, progress: Callable[[Finished], None] | None
+    ) -> None:
+        self.cases, self.writer, self.progress = cases, writer, progress
+        self.todo: list[tuple[int, frozenset[int]]] = []
+        for index, case in enumerate(cases):
+            done = frozenset(i for i, key in enumerate(case.keys) if writer is not None and writer.done(**key))
+            if len(done) < len(case.keys):
+                self.todo.append((index, done))
+        self.total, self.initial = len(cases), len(cases) - len(self.todo)
+        self.count = self.initial
+        self.computed: list[Row] = []
+        self.start = time.perf_counter()
+
+    def finish(self, index: int, rows: list[Row]) -> None:
+        """Write the rows of case ``index`` (only those it declared) and report it."""
+        case = self.cases[index]
+        if self.writer is not None:
+            declared = {self.writer.key_of(k) for k in case.keys}
+            stray = [self.writer.key_of(r) for r in rows if self.writer.key_of(r) not in declared]
+            if stray:
+                raise self.stopped(index, f"returned rows it did not declare: {stray[:3]}")
+        for row in rows:
+            if self.writer is not None:
+                self.writer.write(row)
+            self.computed.append(row)
+        self.count += 1
+        if self.progress is not None:
+            elapsed = time.perf_counter() - self.start
+            self.progress(Finished(case, rows, self.count, self.total, self.initial, elapsed))
+
+    def stopped(self, index: int, reason: str) -> SweepError:
+        """The error that ends the sweep because case ``index`` did not finish."""
+        return SweepError(f"case {self.cases[index].label!r} {reason}", self.count, self.total)
 
 
 def _rewrite_in_case_order(writer: ResultsWriter, cases: Sequence[Case]) -> None:
@@ -264,28 +277,30 @@ def _rewrite_in_case_order(writer: ResultsWriter, cases: Sequence[Case]) -> None
     writer.rewrite(ordered)
 
 
+def _failure(driver: _Driver, index: int, exc: BaseException, describe: Callable[[BaseException], str]) -> Exception:
+    """What a case that raised ends the sweep with: its own bad-input error, else a :class:`SweepError`."""
+    if isinstance(exc, InputError):
+        return exc
+    error = driver.stopped(index, f"failed: {describe(exc)}")
+    error.__cause__ = exc
+    return error
+
+
 # ---------------------------------------------------------------------- local processes
 
 
-def _run_processes(
-    backend: Processes,
-    cases: Sequence[Case],
-    todo: list[tuple[int, frozenset[int]]],
-    finish: Callable[[int, list[Row]], None],
-    timed: bool,
-) -> None:
-    workers = min(backend.jobs, len(todo))
+def _run_processes(backend: Processes, driver: _Driver, timed: bool, threads: int) -> None:
     if timed:
-        message = oversubscription(backend.jobs, os.cpu_count())
+        message = oversubscription(backend.jobs * threads, os.cpu_count())
         if message:
             log.warning(message)
     context = multiprocessing.get_context(START_METHOD)
-    executor = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    workers = min(backend.jobs, len(driver.todo))
+    executor = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_ignore_interrupts)
     pending: dict[Future[list[Row]], int] = {}
-    finished = 0
     try:
-        for index, done in todo:
-            case = cases[index]
+        for index, done in driver.todo:
+            case = driver.cases[index]
             pending[executor.submit(case.run, *case.args, done=done)] = index
         while pending:
             ready, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -294,14 +309,17 @@ def _run_processes(
                 try:
                     rows = future.result()
                 except Exception as exc:
-                    reason = f"case {cases[index].label!r} failed: {_describe(exc)}"
-                    raise SweepError(reason, len(cases) - len(todo) + finished, len(cases)) from exc
-                finish(index, rows)
-                finished += 1
+                    raise _failure(driver, index, exc, _describe) from exc
+                driver.finish(index, rows)
     except BaseException:
         _stop(executor)
         raise
     executor.shutdown(wait=True)
+
+
+def _ignore_interrupts() -> None:
+    """Workers leave Ctrl-C to the driver, which cancels the sweep and ends them."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _stop(executor: ProcessPoolExecutor) -> None:
@@ -313,6 +331,7 @@ def _stop(executor: ProcessPoolExecutor) -> None:
             process.terminate()
     for process in processes:
         process.join(timeout=5)
+    executor.shutdown(wait=True)  # the pool's own threads notice the ended workers and clean up
 
 
 def _describe(exc: BaseException) -> str:
@@ -320,7 +339,13 @@ def _describe(exc: BaseException) -> str:
 
     if isinstance(exc, BrokenProcessPool):
         return "a worker process was lost"
-    return f"{type(exc).__name__}: {exc}"
+    return _one_line(exc)
+
+
+def _one_line(exc: BaseException, limit: int = 300) -> str:
+    """``Type: message`` on one line (messages of remote errors span several)."""
+    text = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 # ---------------------------------------------------------------------- dask
@@ -339,12 +364,12 @@ def _connect(backend: Dask) -> Any:
     try:
         return distributed.Client(backend.address, timeout=backend.timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        reason = " ".join(str(exc).split()) or type(exc).__name__
         raise InputError(f"--dask {backend.address}: cannot reach the Dask scheduler ({reason})") from None
 
 
-def _cluster_check(client: Any) -> None:
-    """Warn when some host runs more tasks at a time (worker threads) than it has cores."""
+def _cluster_check(client: Any, threads: int) -> None:
+    """Warn when some host runs more tasks at a time (worker threads × ``threads``) than it has cores."""
     workers = client.scheduler_info().get("workers", {})
     if not workers:
         log.warning("the Dask cluster has no workers yet: cases wait until one joins")
@@ -356,31 +381,24 @@ def _cluster_check(client: Any) -> None:
     hosts: dict[str, list[int]] = {}
     for address, info in workers.items():
         host = str(info.get("host", address))
-        threads, n = hosts.setdefault(host, [0, 0])
-        hosts[host] = [threads + int(info.get("nthreads", 1)), max(n, int(cores.get(address) or 0))]
-    for host, (threads, n) in hosts.items():
-        message = oversubscription(threads, n or None, where=f"Dask host {host}")
+        tasks, n = hosts.setdefault(host, [0, 0])
+        hosts[host] = [tasks + int(info.get("nthreads", 1)), max(n, int(cores.get(address) or 0))]
+    for host, (tasks, n) in hosts.items():
+        message = oversubscription(tasks * threads, n or None, where=f"Dask host {host}")
         if message:
             log.warning(message)
 
 
-def _run_dask(
-    backend: Dask,
-    cases: Sequence[Case],
-    todo: list[tuple[int, frozenset[int]]],
-    finish: Callable[[int, list[Row]], None],
-    timed: bool,
-) -> None:
+def _run_dask(backend: Dask, driver: _Driver, timed: bool, threads: int) -> None:
     distributed = _distributed()
     client = _connect(backend)
     futures: dict[Any, int] = {}
-    finished = 0
     token = uuid.uuid4().hex[:12]  # one sweep's tasks are never mistaken for another's
     try:
         if timed:
-            _cluster_check(client)
-        for index, done in todo:
-            case = cases[index]
+            _cluster_check(client, threads)
+        for index, done in driver.todo:
+            case = driver.cases[index]
             key = f"{getattr(case.run, '__name__', 'case')}-{index}-{token}"
             futures[client.submit(case.run, *case.args, done=done, pure=False, key=key)] = index
         for future in distributed.as_completed(list(futures), loop=client.loop):
@@ -388,10 +406,8 @@ def _run_dask(
             try:
                 rows = future.result()
             except Exception as exc:
-                reason = f"case {cases[index].label!r} failed: {_describe_dask(exc)}"
-                raise SweepError(reason, len(cases) - len(todo) + finished, len(cases)) from exc
-            finish(index, rows)
-            finished += 1
+                raise _failure(driver, index, exc, _describe_dask) from exc
+            driver.finish(index, rows)
     except BaseException:
         client.cancel(list(futures), force=True)
         raise
@@ -403,6 +419,4 @@ def _describe_dask(exc: BaseException) -> str:
     name = type(exc).__name__
     if name == "KilledWorker":
         return "its Dask workers were lost"
-    if name == "CancelledError":
-        return "cancelled: the connection to the Dask scheduler was lost"
-    return f"{name}: {exc}"
+    return _one_line(exc)

@@ -16,6 +16,7 @@ row; otherwise one plain ``[k/N] ... (elapsed, ETA)`` line per row.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from typing import IO, Any
@@ -165,9 +166,10 @@ class SweepDisplay:
 
 
 def _isatty(stream: IO[str]) -> bool:
+    """A terminal with a width (a pseudo-terminal of zero columns cannot show a bar)."""
     try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError):
+        return bool(stream.isatty()) and os.get_terminal_size(stream.fileno()).columns > 0
+    except (AttributeError, ValueError, OSError):
         return False
 
 

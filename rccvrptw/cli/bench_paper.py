@@ -134,7 +134,7 @@ def _sweep(args: argparse.Namespace, cases: list[Any], study: str) -> int:
     writer = ResultsWriter(args.output, COLUMNS, KEY, resume=args.resume)
 
     def study_call(**how: Any) -> None:
-        run_sweep(cases, writer=writer, **how)
+        run_sweep(cases, writer=writer, threads=args.threads or 1, **how)
 
     code = run_sweep_command(args, study_call, _describe, backend=backend, title=f"bench {study}")
     return code if code is not None else _finish(args, writer, study)

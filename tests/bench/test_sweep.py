@@ -200,7 +200,7 @@ def test_more_workers_than_cores_warns(tmp_path: Path, monkeypatch: pytest.Monke
         run_sweep(_cases(2), writer=_writer(tmp_path / "a.csv"), backend=Processes(2), timed=False)
         assert not caplog.records
         run_sweep(_cases(2), writer=_writer(tmp_path / "b.csv"), backend=Processes(2))
-    assert any("2 cases at a time on 1 cores" in r.getMessage() for r in caplog.records)
+    assert any("2 solver threads at a time on the 1 cores" in r.getMessage() for r in caplog.records)
     assert oversubscription(2, 2) is None and oversubscription(4, None) is None
 
 
@@ -220,3 +220,40 @@ def test_backends_check_their_options() -> None:
     with pytest.raises(InputError, match="timeout"):
         Dask("tcp://127.0.0.1:8786", timeout=0)
     assert [r["y"] for r in run_sweep(_cases(3), backend=Sequential())] == [0, 1, 4]
+
+
+def bad_input(x: int, *, done: frozenset[int] = frozenset()) -> list[dict[str, Any]]:
+    """A toy case that finds its input bad."""
+    raise InputError(f"x={x} is not allowed")
+
+
+def test_a_case_with_bad_input_is_an_input_error_on_workers_too(tmp_path: Path) -> None:
+    """An InputError raised by a case on a worker reaches the caller as itself (exit 2 on the command line)."""
+    with pytest.raises(InputError, match="x=1 is not allowed"):
+        run_sweep(_cases(3, bad_input, at=1), writer=_writer(tmp_path / "toy.csv"), backend=Processes(2))
+
+
+ROBUSTNESS = [
+    "bench", "robustness", "--instances", "synthetic-6", "synthetic-7", "--epsilon", "2", "5", "--gammas", "1",
+    "--samples", "200", "--quiet",
+]  # fmt: skip
+
+
+def _without(path: Path, *columns: str) -> list[dict[str, str]]:
+    return [{k: v for k, v in row.items() if k not in columns} for row in read_rows(path)]
+
+
+def test_robustness_on_workers_and_resumed_within_an_instance(tmp_path: Path) -> None:
+    """Several rows per case: --jobs 2 writes the sequential rows; a case missing some rows redoes only those."""
+    seq, par = tmp_path / "seq.csv", tmp_path / "par.csv"
+    assert main([*ROBUSTNESS, "--output", str(seq)]) == 0
+    assert main([*ROBUSTNESS, "--output", str(par), "--jobs", "2"]) == 0
+    assert _without(par, "solve_time_s") == _without(seq, "solve_time_s")
+    lines = seq.read_text(encoding="utf-8").splitlines(keepends=True)
+    kept = lines[:1] + lines[1::2]  # every other row of both instances is lost
+    seq.write_text("".join(kept), encoding="utf-8")
+    before = read_rows(seq)
+    assert main([*ROBUSTNESS, "--output", str(seq), "--resume"]) == 0
+    after = read_rows(seq)
+    assert _without(seq, "solve_time_s") == _without(par, "solve_time_s")
+    assert all(row in after for row in before)  # kept rows untouched, timings included
