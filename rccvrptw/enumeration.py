@@ -205,6 +205,7 @@ def _run(data: ProblemData, params: EnumerateParams, ctx: Context) -> Result:
     return solve_enumerate(data, time_limit=ctx.time_limit)
 
 
+#: The method as registered in :data:`rccvrptw.methods.METHODS`.
 METHOD = Method(
     name="enumerate",
     params=EnumerateParams,

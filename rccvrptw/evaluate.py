@@ -356,7 +356,7 @@ def verified(
 
     The one policy for every method: the plan must be feasible (unless ``feasible=False``,
     for heuristics that may return their best infeasible plan) and the solver's claimed
-    objective must match the evaluator's to a relative :data:`OBJECTIVE_RTOL`; otherwise it is a bug and
+    objective must match the evaluator's to a relative ``OBJECTIVE_RTOL``; otherwise it is a bug and
     :class:`~rccvrptw.errors.EvaluationMismatchError` is raised.
     """
     ev = evaluate(data, solution)

@@ -176,7 +176,7 @@ def _build(data: ProblemData, view: View) -> Tables:
 
 
 def leg(leave: float, travel: float, ready: float) -> tuple[float, float]:
-    """One leg on one layer: ``(arrival, service start)``; many at once: :func:`leg_many`."""
+    """One leg on one layer: ``(arrival, service start)``; many at once: ``leg_many``."""
     arrival = leave + travel
     return arrival, (arrival if arrival > ready else ready)
 

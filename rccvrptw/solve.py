@@ -47,6 +47,7 @@ HGS_WARM_START_FROM = 50
 #: Seconds of an HGS warm start (at most a tenth of the time limit); it also stops after
 #: :data:`HGS_WARM_START_PATIENCE` iterations without improvement.
 HGS_WARM_START_SECONDS = 2.0
+#: The HGS warm start also stops after this many iterations without improvement.
 HGS_WARM_START_PATIENCE = 1000
 
 #: Named sources of an initial plan (besides ``None`` and a :class:`Solution`).

@@ -415,7 +415,7 @@ class Execution:
 
     @property
     def max_deviation_s(self) -> float:
-        """Largest |actual − nominal| travel time over the legs, s."""
+        """Largest ``|actual − nominal|`` travel time over the legs, s."""
         return float(self.legs["deviation"].abs().max()) if len(self.legs) else 0.0
 
     def vibration_rms(self) -> float:

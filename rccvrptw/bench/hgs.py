@@ -57,6 +57,7 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+#: Columns of the ``hgs-vs-milp`` results table, in order.
 MILP_COLUMNS = (
     "study",
     "instance",
@@ -79,6 +80,7 @@ MILP_COLUMNS = (
 )
 MILP_KEY = ("study", "instance", "vehicles", "epsilon", "seed")
 
+#: Columns of the ``solomon`` results table, in order.
 SOLOMON_COLUMNS = (
     "instance",
     "n",
@@ -97,6 +99,7 @@ SOLOMON_COLUMNS = (
 )
 SOLOMON_KEY = ("instance", "solver", "seed", "time_limit")
 
+#: Columns of the ``large`` results table, in order.
 LARGE_COLUMNS = (
     "instance",
     "n",

@@ -251,7 +251,7 @@ def _cap_label(data: ProblemData) -> str:
 
 
 def proved(frame: pd.DataFrame) -> pd.Series:
-    """Per row: proven optimal (status ``optimal``, gap ≤ :data:`PROVED_GAP`) or proven infeasible."""
+    """Per row: proven optimal (status ``optimal``, gap ≤ ``PROVED_GAP``) or proven infeasible."""
     gap = pd.to_numeric(frame["gap"], errors="coerce")
     return (frame["status"] == "infeasible") | ((frame["status"] == "optimal") & (gap <= PROVED_GAP))
 

@@ -48,6 +48,7 @@ from rccvrptw.methods import Method
 
 __all__ = ["METHOD", "BpInfo", "BpParams", "solve_bp"]
 
+#: The method as registered in :data:`rccvrptw.methods.METHODS`.
 METHOD = Method(
     name="bp",
     params=BpParams,

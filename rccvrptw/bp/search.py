@@ -4,7 +4,7 @@ Nodes are explored best bound first. A node's bound is its LP value at convergen
 column generation, raised during it by the Lagrangian bound ``LP + K·min(0, min reduced cost)``
 whenever an exact pricing run completes. A node whose pricing stopped at the label limit keeps
 its parent's bound, and is never counted as proven: when such a node is closed by an integral
-LP, its bound stays in the global bound (:attr:`BranchAndPrice.unproven_bound`), so the run
+LP, its bound stays in the global bound (``BranchAndPrice.unproven_bound``), so the run
 cannot be reported optimal unless the incumbent meets that bound within the gap.
 """
 

@@ -30,6 +30,7 @@ __all__ = [
     "run_command",
 ]
 
+#: Exit codes: a solution, none found, bad input or usage, an internal error, interrupted.
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 

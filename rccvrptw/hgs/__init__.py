@@ -70,6 +70,7 @@ __all__ = [
     "solve_hgs",
 ]
 
+#: The method as registered in :data:`rccvrptw.methods.METHODS`.
 METHOD = Method(
     name="hgs",
     params=HgsParams,

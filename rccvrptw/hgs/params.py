@@ -218,6 +218,9 @@ def _check_count(name: str, value: int | None, least: int) -> None:
 class HgsParams:
     """Options of ``solve(data, method="hgs")``; every component field is accepted by its name.
 
+    The fields from ``min_pop_size`` to ``constructed`` are those of :class:`PopulationParams`,
+    :class:`PenaltyParams`, :class:`NeighbourhoodParams` and :class:`SearchParams`.
+
     Parameters
     ----------
     seed
@@ -231,9 +234,6 @@ class HgsParams:
         ``DEFAULT_NO_IMPROVEMENT`` iterations without improvement.
     callback
         Called with every iteration's :class:`IterationRecord`.
-    min_pop_size ... constructed
-        The fields of :class:`PopulationParams`, :class:`PenaltyParams`,
-        :class:`NeighbourhoodParams` and :class:`SearchParams`.
     solve_params
         All component fields at once, instead of giving them one by one.
     """

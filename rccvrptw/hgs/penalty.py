@@ -93,7 +93,7 @@ class PenaltyManager:
 
     @classmethod
     def for_instance(cls, inst: SearchInstance, params: PenaltyParams) -> PenaltyManager:
-        """A manager starting from :func:`initial_penalties`."""
+        """A manager starting from ``initial_penalties``."""
         return cls(params, initial_penalties(inst, params))
 
     def cost_evaluator(self) -> CostEvaluator:

@@ -124,7 +124,7 @@ def solve_milp(
     data
         The instance.
     params
-        Formulation, solver, gap, threads, log (default :class:`MilpParams()`: the strong
+        Formulation, solver, gap, threads, log (default ``MilpParams()``: the strong
         model on HiGHS).
     time_limit
         Seconds for building and solving (``None``: no limit).
@@ -144,6 +144,7 @@ def solve_milp(
     return run(data, params if params is not None else MilpParams(), ctx)
 
 
+#: The method as registered in :data:`rccvrptw.methods.METHODS`.
 METHOD = Method(
     name="milp",
     params=MilpParams,
