@@ -237,5 +237,5 @@ def read_solution(path: str | os.PathLike[str], data: ProblemData) -> Solution:
 
 
 def write_solution(result_dict: dict[str, Any], path: str | os.PathLike[str]) -> Path:
-    """Write a result dictionary (see :meth:`rccvrptw.Result.to_dict`) as JSON, atomically."""
+    """Write a result dictionary (see :meth:`Result.to_dict`) as JSON, atomically."""
     return atomic_write_text(path, json.dumps(result_dict, indent=2) + "\n")
