@@ -8,10 +8,7 @@ the user typed and rejects what does not apply to the method (exit 2).
 from __future__ import annotations
 
 import argparse
-import contextlib
-import logging
 import sys
-from collections.abc import Iterator
 from typing import Any
 
 from rccvrptw.cli.common import add_instance_arguments, load_instance, nonnegative_int, positive_float, positive_int
@@ -83,7 +80,16 @@ def register(sub: Any) -> None:
     hgs.add_argument("--seed", type=nonnegative_int, help="random seed (default 0)")
     hgs.add_argument("--stats", metavar="FILE.csv", help="write per-iteration statistics as CSV")
     hgs.add_argument("--no-progress", action="store_true", help="do not show the search's progress")
-    p.add_argument("--output", metavar="FILE.json", help="write the result as JSON (atomically)")
+    p.add_argument(
+        "--output",
+        metavar="FILE",
+        help="write the result atomically: JSON, or a VRPLIB solution for a .sol file",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="draw the plan's routes and schedule side by side into FILE (format from the extension)",
+    )
     p.add_argument("--quiet", action="store_true", help="print only the status line")
     p.set_defaults(func=run)
 
@@ -99,44 +105,51 @@ def run(args: argparse.Namespace) -> int:
     options = {name: getattr(args, dest) for dest, name in _OPTIONS.items() if getattr(args, dest) is not None}
     if args.stats and args.method != "hgs":
         raise InputError(f"--stats: only --method hgs records statistics (method {args.method!r})")
+    if args.plot:
+        from rccvrptw.plotting import figure_format
+
+        figure_format(args.plot)  # a bad extension fails before the solve, not after
     data = load_instance(args)
-    display = args.method in ("hgs", "auto") and not (args.no_progress or args.quiet)
+    display = _shows_progress(args, data)
     extra: dict[str, Any] = {}
     if args.warm_start is not None:
         extra["warm_start"] = args.warm_start
-    with _search_progress(display):
-        result = solve(data, args.method, time_limit=args.time_limit, display=display, **extra, **options)
+    result = solve(data, args.method, time_limit=args.time_limit, display=display, **extra, **options)
     if args.stats and result.statistics is not None:
         result.statistics.to_csv(args.stats)
     if args.quiet:
         print(f"{result.status} {result.objective if result.objective is not None else '-'}")
     else:
         print(result.summary())
-    if args.output:
+    if args.output and result.solution is None and args.output.lower().endswith(".sol"):
+        print(f"no solution ({result.status}): {args.output} not written (a .sol file holds routes)", file=sys.stderr)
+    elif args.output:
         doc = result.to_dict()
         doc["instance_file"] = str(args.instance)
         write_solution(doc, args.output)
         if not args.quiet:
             print(f"wrote {args.output}")
+    if args.plot:
+        _plot(result, args.plot, quiet=args.quiet)
     return 0 if result.solution is not None and result.is_feasible() else 1
 
 
-@contextlib.contextmanager
-def _search_progress(show: bool) -> Iterator[None]:
-    """Send the search's progress log lines to stderr for the duration of the command."""
-    if not show:
-        yield
+def _plot(result: Any, path: str, *, quiet: bool) -> None:
+    """Write the routes and schedule figure of ``result``'s plan; without a plan, say so and write nothing."""
+    if result.solution is None:
+        print(f"no solution ({result.status}): {path} not written", file=sys.stderr)
         return
-    logger = logging.getLogger("rccvrptw.hgs")
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("hgs: %(message)s"))
-    saved = (logger.level, logger.propagate)
-    logger.addHandler(handler)
-    logger.setLevel(logging.INFO)
-    logger.propagate = False
-    try:
-        yield
-    finally:
-        logger.removeHandler(handler)
-        logger.setLevel(saved[0])
-        logger.propagate = saved[1]
+    from rccvrptw.plotting import save_solution_figure
+
+    save_solution_figure(result.data, result, path)
+    if not quiet:
+        print(f"wrote {path}")
+
+
+def _shows_progress(args: argparse.Namespace, data: Any) -> bool:
+    """Whether the progress table is printed: for the genetic search (chosen or picked by ``auto``)."""
+    from rccvrptw.solve import choose_method
+
+    if args.no_progress or args.quiet:
+        return False
+    return args.method == "hgs" or (args.method == "auto" and choose_method(data)[0] == "hgs")
