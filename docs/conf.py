@@ -162,6 +162,29 @@ def _is_project(name: str) -> bool:
     return name.split(".")[0] in ("rccvrptw", "robot_stack")
 
 
+def _defining_module(node) -> str | None:  # type: ignore[no-untyped-def]
+    """The module that defines the object whose description contains ``node``.
+
+    A re-exported object is documented under its package (``rccvrptw.io.write_solution``),
+    but its docstring and annotations use the names of the module that defines it.
+    """
+    from sphinx import addnodes
+
+    parent = node.parent
+    while parent is not None:
+        if isinstance(parent, addnodes.desc):
+            for signature in parent.findall(addnodes.desc_signature):
+                module, fullname = signature.get("module"), signature.get("fullname")
+                if module and fullname:
+                    obj = _import_object(f"{module}.{fullname}")
+                    obj = getattr(obj, "fget", obj)  # a property's getter knows its module
+                    defined_in = getattr(obj, "__module__", None)
+                    return defined_in if isinstance(defined_in, str) else module
+                break
+        parent = parent.parent
+    return None
+
+
 def _resolve_reexport(app, env, node, contnode):  # type: ignore[no-untyped-def]
     if node.get("refdomain") != "py":
         return None
@@ -171,8 +194,11 @@ def _resolve_reexport(app, env, node, contnode):  # type: ignore[no-untyped-def]
     candidates = [f"{module}.{cls}.{target}"] if module and cls else []
     candidates += [f"{module}.{target}"] if module else []
     candidates.append(target)
-    if module:
-        origin = _imported_name(module, target)
+    defining = _defining_module(node)
+    for scope in dict.fromkeys(m for m in (module, defining) if m):
+        if scope != module:
+            candidates.append(f"{scope}.{target}")
+        origin = _imported_name(scope, target)
         if origin is not None:
             if not _is_project(origin):
                 # A name of the standard library or a third-party package (no intersphinx).
