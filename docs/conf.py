@@ -68,6 +68,8 @@ autodoc_typehints_description_target = "documented_params"
 autodoc_preserve_defaults = True
 # An override without a docstring of its own is not shown with its base class's (argparse's...).
 autodoc_inherit_docstrings = False
+# Array aliases are shown by name (``FloatArray``), not expanded to numpy's generic types.
+autodoc_type_aliases = {"FloatArray": "FloatArray", "IntArray": "IntArray", "ArrayLike": "ArrayLike"}
 autosummary_generate = False
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
@@ -179,8 +181,9 @@ def _defining_module(node) -> str | None:  # type: ignore[no-untyped-def]
                     obj = _import_object(f"{module}.{fullname}")
                     obj = getattr(obj, "fget", obj)  # a property's getter knows its module
                     defined_in = getattr(obj, "__module__", None)
-                    return defined_in if isinstance(defined_in, str) else module
-                break
+                    if isinstance(defined_in, str):
+                        return defined_in
+                break  # an instance attribute or a constant: ask the enclosing description
         parent = parent.parent
     return None
 
@@ -263,7 +266,17 @@ def _skip_member(app, what, name, obj, skip, options):  # type: ignore[no-untype
     return None
 
 
+def _alias_names_in_unions() -> None:
+    """Show an alias inside a union by its name (Sphinx would print ``TypeAliasForwardRef('FloatArray')``)."""
+    from sphinx.util import inspect as sphinx_inspect
+
+    forward_ref = getattr(sphinx_inspect, "TypeAliasForwardRef", None)
+    if forward_ref is not None:
+        forward_ref.__repr__ = lambda self: str(self.name)
+
+
 def setup(app):  # type: ignore[no-untyped-def]
+    _alias_names_in_unions()
     app.connect("env-updated", _reset_documented)
     app.connect("autodoc-process-docstring", _keep_prose, priority=100)
     app.connect("autodoc-process-docstring", _restore_prose, priority=900)
