@@ -119,7 +119,7 @@ class Sequential:
 
 @dataclass(frozen=True)
 class Processes:
-    """Run the cases on ``jobs`` local worker processes (started with :data:`START_METHOD`)."""
+    """Run the cases on ``jobs`` local worker processes (started with ``START_METHOD``)."""
 
     jobs: int
 
