@@ -64,6 +64,7 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+#: Columns of the ``hgs-vs-milp`` results table, in order.
 MILP_COLUMNS = (
     "study",
     "instance",
@@ -86,6 +87,7 @@ MILP_COLUMNS = (
 )
 MILP_KEY = ("study", "instance", "vehicles", "epsilon", "seed")
 
+#: Columns of the ``solomon`` results table, in order.
 SOLOMON_COLUMNS = (
     "instance",
     "n",
@@ -104,6 +106,7 @@ SOLOMON_COLUMNS = (
 )
 SOLOMON_KEY = ("instance", "solver", "seed", "time_limit")
 
+#: Columns of the ``large`` results table, in order.
 LARGE_COLUMNS = (
     "instance",
     "n",

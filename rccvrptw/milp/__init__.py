@@ -127,7 +127,7 @@ def solve_milp(
     data
         The instance.
     params
-        Formulation, solver, gap, threads, log (default :class:`MilpParams()`: the strong
+        Formulation, solver, gap, threads, log (default ``MilpParams()``: the strong
         model on HiGHS).
     time_limit
         Seconds for building and solving (``None``: no limit).
@@ -147,6 +147,7 @@ def solve_milp(
     return run(data, params if params is not None else MilpParams(), ctx)
 
 
+#: The method as registered in :data:`rccvrptw.methods.METHODS`.
 METHOD = Method(
     name="milp",
     params=MilpParams,
