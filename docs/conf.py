@@ -2,7 +2,7 @@
 
 Build (strict, as in CI), from the repository root::
 
-    python -m sphinx -W --keep-going -n -b html docs docs/_build/html
+    python -m sphinx -T -W --keep-going -n -b html docs docs/_build/html
 
 Markdown pages and the notebooks of ``examples/`` (reached through the ``docs/examples``
 symbolic link) are read by myst-nb; the notebooks are executed during the build, so a
