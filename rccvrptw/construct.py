@@ -153,8 +153,8 @@ def construct(data: ProblemData, *, time_limit: float | None = 2.0) -> Solution 
         routes = _relocate(data, cost, routes, caps, deadline)
         sol = Solution(routes)
         ev = evaluate(data, sol)
-        if ev.feasible and ev.total_latency < best_cost - IMPROVEMENT:
-            best, best_cost = sol, ev.total_latency
+        if ev.feasible and ev.objective < best_cost - IMPROVEMENT:
+            best, best_cost = sol, ev.objective
         if time.perf_counter() > deadline:
             break
     log.debug(
@@ -181,7 +181,7 @@ def solve_construct(data: ProblemData, *, time_limit: float | None = 2.0) -> Res
         data=data,
         status="feasible",
         method="construct",
-        objective=ev.total_latency,
+        objective=ev.objective,
         runtime_s=runtime,
         solution=sol,
         evaluation=ev,

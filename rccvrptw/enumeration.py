@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
-from rccvrptw.evaluate import Solution, verified
+from rccvrptw.evaluate import Solution, route_objective, verified
 from rccvrptw.methods import Context, Method
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
@@ -39,6 +39,8 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
     due = data.due.tolist()
     dem = data.demand.tolist()
     max_cap = float(data.capacity.max())
+    # the seed's objective is summed along the search; any other is the evaluator's, per route
+    weighted = not data.latency_only
     cost = [math.inf] * (1 << n)
     seq: list[tuple[int, ...]] = [()] * (1 << n)
     cost[0] = 0.0
@@ -63,8 +65,9 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
             new_mask = mask | bit
             path.append(v)
             ok = return_lateness(tab, new_leave, v)[1] <= TOLERANCE
-            if ok and new_lat < cost[new_mask]:
-                cost[new_mask] = new_lat
+            value = route_objective(data, path) if ok and weighted else new_lat
+            if ok and value < cost[new_mask]:
+                cost[new_mask] = value
                 seq[new_mask] = tuple(path)
             dfs(v, new_mask, new_leave, new_lat, new_load, path)
             path.pop()
@@ -173,7 +176,7 @@ def solve_enumerate(
     ev = verified(data, solution, total, "enumeration")
     if progress:
         progress(f"enumerated {n} customers in {runtime:.2f} s")
-    obj = ev.total_latency
+    obj = ev.objective
     return Result(
         data=data,
         status="optimal",

@@ -10,6 +10,8 @@ starts — the objective is their sum — next to the nominal ones.
 
 from __future__ import annotations
 
+import itertools
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -19,7 +21,7 @@ from numpy.typing import NDArray
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import TOLERANCE, schedule_route, tables, within
+from rccvrptw.schedule import IMPROVEMENT, TOLERANCE, departure_breakpoints, schedule_route, tables, within
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -103,6 +105,21 @@ class RouteSchedule:
     return_time: float
     nominal_return_time: float
     return_violation: float
+    departure: float = 0.0
+    weighted_latency: float = 0.0
+    distance: float = 0.0
+    duration: float = 0.0
+
+    @property
+    def terms(self) -> dict[str, float]:
+        """This route's objective terms (:data:`rccvrptw.objective.TERMS`): priority-weighted
+        worst-case latency, nominal idle time, nominal distance driven and nominal duration."""
+        return {
+            "latency": self.weighted_latency,
+            "idle": self.nominal_idle_time,
+            "distance": self.distance,
+            "duration": self.duration,
+        }
 
     @property
     def latency(self) -> float:
@@ -148,8 +165,26 @@ class Evaluation:
 
     @property
     def total_latency(self) -> float:
-        """The objective: sum over customers of the worst-case (promised) service start."""
+        """Sum over customers of the worst-case (promised) service start (the seed paper's objective)."""
         return float(sum(r.latency for r in self.routes))
+
+    @property
+    def terms(self) -> dict[str, float]:
+        """Every objective term of the plan, whatever the weights (sums of the routes' :attr:`RouteSchedule.terms`)."""
+        if self.data.latency_only:  # the seed's objective, summed exactly as ``total_latency``
+            out = {"latency": self.total_latency}
+        else:
+            out = {"latency": float(sum(r.weighted_latency for r in self.routes))}
+        for name in ("idle", "distance", "duration"):
+            out[name] = float(sum(r.terms[name] for r in self.routes))
+        return out
+
+    @property
+    def objective(self) -> float:
+        """The instance's objective (``data.objective``) of this plan: the weighted sum of :attr:`terms`."""
+        if self.data.latency_only:
+            return self.total_latency
+        return self.data.objective.combine(self.terms)
 
     @property
     def nominal_total_latency(self) -> float:
@@ -212,17 +247,28 @@ class Evaluation:
 
 
 def evaluate_route(
-    data: ProblemData, route: Sequence[int], *, vehicle: int = -1, capacity: float | None = None
+    data: ProblemData,
+    route: Sequence[int],
+    *,
+    vehicle: int = -1,
+    capacity: float | None = None,
+    departure: float | None = None,
 ) -> RouteSchedule:
     """Schedule one route (internal customer indices) on the instance's uncertainty set.
 
-    ``capacity`` defaults to the largest vehicle's; ``vehicle`` is only a label.
+    ``capacity`` defaults to the largest vehicle's; ``vehicle`` is only a label. The route
+    leaves the depot at ``departure``; by default at 0, or, when the objective allows
+    delayed departures, at the best time for the objective (:func:`best_departure`).
     """
     n = data.num_customers
     for c in route:
         if not 1 <= c <= n:
             raise InputError(f"route {list(route)}: node index {c} is not a customer (valid: 1..{n})")
-    times = schedule_route(tables(data, "evaluate"), route)
+    if departure is None:
+        departure = best_departure(data, route)
+    elif not (math.isfinite(departure) and departure >= 0):
+        raise InputError(f"departure: must be a finite time >= 0, got {departure!r}")
+    times = schedule_route(tables(data, "evaluate"), route, departure=departure)
     arrival = np.ascontiguousarray(times.arrival[:, -1])
     start = np.ascontiguousarray(times.start[:, -1])
     nom_arrival = np.ascontiguousarray(times.arrival[:, 0])
@@ -248,7 +294,54 @@ def evaluate_route(
         return_time=float(times.back[-1]),
         nominal_return_time=float(times.back[0]),
         return_violation=times.return_lateness,
+        departure=float(departure),
+        weighted_latency=float((data.priority[list(route)] * start).sum()) if route else 0.0,
+        distance=_distance(data, route),
+        duration=_end_time(data, route, nom_start, float(times.back[0])) - departure if route else 0.0,
     )
+
+
+def _distance(data: ProblemData, route: Sequence[int]) -> float:
+    """Nominal travel time driven by ``route``, the return included when ``return_to_depot``."""
+    if not route:
+        return 0.0
+    path = [0, *route, 0] if data.return_to_depot else [0, *route]
+    d = data.travel_time
+    return float(sum(d[i, j] for i, j in itertools.pairwise(path)))
+
+
+def _end_time(data: ProblemData, route: Sequence[int], nominal_start: FloatArray, nominal_back: float) -> float:
+    """When the route ends on the nominal schedule: back at the depot, or after its last service."""
+    if data.return_to_depot:
+        return nominal_back
+    return float(nominal_start[-1] + data.service_time[route[-1]])
+
+
+def route_objective(data: ProblemData, route: Sequence[int], departure: float | None = None) -> float:
+    """The weighted cost (``data.objective``) of one route, leaving at ``departure`` (default: its best).
+
+    Feasibility is not checked here: :func:`evaluate` judges it.
+    """
+    return data.objective.combine(evaluate_route(data, route, departure=departure).terms)
+
+
+def best_departure(data: ProblemData, route: Sequence[int]) -> float:
+    """The departure time of ``route`` that minimises its weighted cost, exactly (0 unless delays are allowed).
+
+    Only with ``data.objective.delayed_departure``. Every term is linear in the departure
+    between the breakpoints of :func:`rccvrptw.schedule.departure_breakpoints`, so the least
+    cost over the feasible departures is at one of them (or at the latest feasible one); ties
+    go to the earliest. A route that misses a window even when leaving at 0 leaves at 0.
+    """
+    if not data.objective.delayed_departure or not route:
+        return 0.0
+    points, latest = departure_breakpoints(tables(data, "evaluate"), route)
+    if latest < 0:
+        return 0.0
+    candidates = [t for t in points if t <= latest] + ([latest] if math.isfinite(latest) else [])
+    costs = [(route_objective(data, route, t), t) for t in sorted(set(candidates))]
+    best_cost = min(c for c, _ in costs)
+    return min(t for c, t in costs if c <= best_cost + IMPROVEMENT * max(1.0, abs(best_cost)))
 
 
 def assign_vehicles(data: ProblemData, loads: Sequence[float]) -> list[int]:
@@ -363,7 +456,7 @@ def verified(
     if feasible and not ev.feasible:
         raise EvaluationMismatchError(f"{source} returned a plan the evaluator rejects: {'; '.join(ev.reasons)}")
     if claimed is not None and ev.feasible:
-        obj = ev.total_latency
+        obj = ev.objective
         if not abs(claimed - obj) <= OBJECTIVE_RTOL * max(1.0, abs(obj)):
             raise EvaluationMismatchError(f"{source} claims objective {claimed!r}, the evaluator says {obj!r}")
     return ev

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rccvrptw.errors import InputError
+from rccvrptw.objective import Objective
 from rccvrptw.schedule import TOLERANCE
 from rccvrptw.uncertainty import Box, Budget, Nominal, UncertaintySet, from_fields
 
@@ -110,6 +111,12 @@ class ProblemData:
         written with these labels.
     coordinates
         Optional ``(n+1, 2)`` coordinates, kept for plotting.
+    objective
+        What a plan is scored on: an :class:`~rccvrptw.objective.Objective` (default
+        ``Objective()``, latency alone, as in the seed paper).
+    priority
+        Weight of each node's service start in the latency term (scalar or one per node,
+        finite and >= 0; default 1; the depot's is ignored).
 
     Notes
     -----
@@ -128,6 +135,8 @@ class ProblemData:
     name: str
     node_ids: IntArray
     coordinates: FloatArray | None
+    objective: Objective
+    priority: FloatArray
     _deviation: FloatArray = dataclasses.field(repr=False)
     _worst: FloatArray = dataclasses.field(repr=False)
 
@@ -147,6 +156,8 @@ class ProblemData:
         coordinates: ArrayLike | None = None,
         vehicles: int | None = None,
         uncertainty: UncertaintySet | None = None,
+        objective: Objective | None = None,
+        priority: ArrayLike | float = 1.0,
     ) -> None:
         if uncertainty is not None and (epsilon is not None or budget is not None):
             raise InputError("uncertainty: give either an uncertainty set or epsilon/budget, not both")
@@ -168,7 +179,11 @@ class ProblemData:
             name=name,
             node_ids=node_ids,
             coordinates=coordinates,
+            objective=Objective() if objective is None else objective,
+            priority=priority,
         )
+        if not isinstance(raw["objective"], Objective):
+            raise InputError(f"objective: expected an Objective(...), got {type(objective).__name__}")
         for key, value in raw.items():
             object.__setattr__(self, key, value)
         self._validate(vehicles)
@@ -200,7 +215,16 @@ class ProblemData:
             service[0] = 0.0  # a scalar service time is the customers'; the depot's stays 0
         demand = _as_float_vector("demand", self.demand, size)
         demand[0] = 0.0
-        for name, arr in (("ready", ready), ("due", due), ("service_time", service), ("demand", demand)):
+        priority = _as_float_vector("priority", self.priority, size)
+        priority[0] = 0.0
+        checked = (
+            ("ready", ready),
+            ("due", due),
+            ("service_time", service),
+            ("demand", demand),
+            ("priority", priority),
+        )
+        for name, arr in checked:
             _check_finite_nonnegative(name, arr, ids)
         for i in range(size):
             if ready[i] > due[i]:
@@ -262,6 +286,7 @@ class ProblemData:
         set_(self, "due", _readonly(due))
         set_(self, "service_time", _readonly(service))
         set_(self, "demand", _readonly(demand))
+        set_(self, "priority", _readonly(priority))
         set_(self, "capacity", _readonly(cap))
         set_(self, "return_to_depot", bool(self.return_to_depot))
         set_(self, "coordinates", coords)
@@ -382,6 +407,11 @@ class ProblemData:
         return self._worst
 
     @property
+    def latency_only(self) -> bool:
+        """Whether the objective is the seed paper's: unweighted latency, every route leaving at 0."""
+        return self.objective.is_latency and bool(np.all(self.priority[1:] == 1.0))
+
+    @property
     def horizon(self) -> float:
         """The depot's due time."""
         return float(self.due[0])
@@ -430,7 +460,11 @@ class ProblemData:
             eps = np.unique(self._deviation[~np.eye(self._deviation.shape[0], dtype=bool)])
             e = f"ε={eps[0]:g}" if eps.size == 1 else "per-arc ε"
             unc = f"box {e}" if self.budget is None else f"budget Γ={self.budget}, {e}"
-        return f"{self.name}: {self.num_customers} customers, {fleet}, {unc}"
+        text = f"{self.name}: {self.num_customers} customers, {fleet}, {unc}"
+        if not self.latency_only:
+            weighted = "" if np.all(self.priority[1:] == 1.0) else ", customer priorities"
+            text += f", objective {self.objective.describe()}{weighted}"
+        return text
 
     def customer_demands(self) -> Sequence[float]:
         """Demands of customers ``1..n`` as a list."""

@@ -111,6 +111,8 @@ class Result:
             "solver": self.solver,
             "status": self.status,
             "objective": num(self.objective),
+            "terms": {k: num(v) for k, v in ev.terms.items()} if ev else {},
+            "objective_weights": self.data.objective.to_dict(),
             "bound": num(self.bound),
             "gap": num(self.gap),
             "runtime_s": float(self.runtime_s),
@@ -125,10 +127,19 @@ class Result:
             "nominal_total_latency": num(ev.nominal_total_latency) if ev else None,
             "idle_time": num(ev.idle_time) if ev else None,
             "route_idle_time": [r.idle_time for r in ev.routes] if ev else [],
+            "departures": [r.departure for r in ev.routes] if ev else [],
             "feasible": bool(ev.feasible) if ev else False,
             "message": self.message,
         }
         return out
+
+    def _terms_note(self) -> str:
+        """The objective's terms, after the objective, when the objective is not latency alone."""
+        ev = self.evaluation
+        if ev is None or self.data.latency_only:
+            return ""
+        terms = ", ".join(f"{k} {v:.4f}" for k, v in ev.terms.items())
+        return f" ({self.data.objective.describe()}: {terms})"
 
     def _compile_note(self) -> str:
         compile_s = getattr(self.info, "compile_s", 0.0)
@@ -147,7 +158,7 @@ class Result:
             + (f" ({self.formulation} formulation)" if self.formulation else "")
             + (f", solver {self.solver}" if self.solver else ""),
             f"status     {self.status}" + (f": {self.message}" if self.message else ""),
-            f"objective  {fmt(self.objective)}",
+            f"objective  {fmt(self.objective)}" + self._terms_note(),
             f"bound      {fmt(self.bound)}",
             f"gap        {'-' if gap is None else f'{100 * gap:.4f} %'}",
             f"time       {self.runtime_s:.2f} s{self._compile_note()}",
@@ -161,7 +172,9 @@ class Result:
             for k, r in enumerate(ev.routes):
                 lines.append(
                     f"  route {k} (vehicle {r.vehicle}, load {r.load:g}/{r.capacity:g}, "
-                    f"latency {r.latency:.2f}, idle {r.idle_time:.2f})"
+                    f"latency {r.latency:.2f}, idle {r.idle_time:.2f}"
+                    + (f", departs at {r.departure:g}" if r.departure else "")
+                    + ")"
                 )
                 lines.append("    customer    arrival       wait      start   window")
                 for pos, c in enumerate(r.customers):

@@ -243,9 +243,9 @@ def extend(
     return arr, start, nxt, late
 
 
-def depart(tab: Tables) -> list[float]:
-    """Departure layers from the depot at the start of a route."""
-    return [float(tab.service[0])] * (tab.layers + 1)
+def depart(tab: Tables, at: float = 0.0) -> list[float]:
+    """Departure layers from the depot at the start of a route that leaves at time ``at``."""
+    return [at + float(tab.service[0])] * (tab.layers + 1)
 
 
 def return_lateness(tab: Tables, leave: Sequence[float], i: int) -> tuple[float, float]:
@@ -318,14 +318,14 @@ class RouteTimes:
         return float(self.start[:, -1].sum()) if self.start.size else 0.0
 
 
-def schedule_route(tab: Tables, route: Sequence[int], *, warp: bool = False) -> RouteTimes:
-    """Schedule ``route`` (customer indices) on every layer of ``tab``."""
+def schedule_route(tab: Tables, route: Sequence[int], *, warp: bool = False, departure: float = 0.0) -> RouteTimes:
+    """Schedule ``route`` (customer indices) on every layer of ``tab``, leaving the depot at ``departure``."""
     m = len(route)
     width = tab.layers + 1
     arrival = np.empty((m, width))
     start = np.empty((m, width))
     lateness = np.empty(m)
-    leave = depart(tab)
+    leave = depart(tab, departure)
     prev = 0
     load = 0.0
     for k, v in enumerate(route):
@@ -340,6 +340,36 @@ def schedule_route(tab: Tables, route: Sequence[int], *, warp: bool = False) -> 
     if tab.return_to_depot and m:
         ret_late = float(back[-1] - tab.horizon) if back[-1] > tab.horizon else 0.0
     return RouteTimes(arrival, start, lateness, back, ret_late, load)
+
+
+def departure_breakpoints(tab: Tables, route: Sequence[int]) -> tuple[list[float], float]:
+    """Where a route's schedule changes slope as its departure ``t`` grows, and the latest feasible ``t``.
+
+    Every start (every layer) and the return are ``max(t + D, C)``: ``D`` the time from the
+    depot without waiting, ``C`` the start forced by the windows alone (``t = −inf``). A
+    start's slope in ``t`` turns from 0 to 1 at ``C − D``; every cost built from these times is
+    linear between consecutive breakpoints, so its least value over ``[0, latest]`` is at 0,
+    at a breakpoint or at ``latest``. ``latest`` is the largest ``t`` keeping every worst-case
+    start by its due time (and the return by the horizon with ``return_to_depot``); it is
+    ``-inf`` when even ``t = 0`` misses a window, ``inf`` when nothing ever binds.
+    """
+    free = schedule_route(tab._replace(ready=np.full_like(tab.ready, -math.inf)), route)
+    forced = schedule_route(tab, route, departure=-math.inf)
+    points = {0.0}
+    for d_row, c_row in ((free.start, forced.start), (free.back[None, :], forced.back[None, :])):
+        breaks = c_row - d_row
+        points.update(float(b) for b in breaks[np.isfinite(breaks)].ravel() if b > 0)
+    latest = math.inf
+    if route:
+        due = tab.due[list(route)]
+        if np.any(forced.start[:, -1] > due + TOLERANCE):
+            return sorted(points), -math.inf
+        latest = float(np.min(due - free.start[:, -1]))
+        if tab.return_to_depot:
+            if forced.back[-1] > tab.horizon + TOLERANCE:
+                return sorted(points), -math.inf
+            latest = min(latest, float(tab.horizon - free.back[-1]))
+    return sorted(points), latest
 
 
 def route_latency(tab: Tables, route: Sequence[int], capacity: float = math.inf) -> float:

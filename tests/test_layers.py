@@ -3,7 +3,8 @@
 Layers, bottom to top (``docs/architecture.md``)::
 
     data     errors, problem, uncertainty, schedule, schedule_jit, evaluate, result, methods,
-             arcs, highs, io, calibration, progress, compiled
+             arcs, highs, io, calibration, progress, compiled,
+             objective
     solvers  enumeration, construct, milp, bp, hgs      (they do not import each other)
     solve    solve
     studies  simulate, bench, plotting, testing
@@ -51,6 +52,7 @@ LAYERS: dict[str, int] = {
             "calibration",
             "progress",
             "compiled",
+            "objective",
         ),
         DATA,
     ),

@@ -128,9 +128,9 @@ class BranchAndPrice:
     def offer(self, solution: Solution) -> bool:
         """Make ``solution`` the incumbent when it is feasible and cheaper."""
         ev = evaluate(self.data, solution)
-        if ev.feasible and ev.total_latency < self.incumbent_cost - IMPROVEMENT:
+        if ev.feasible and ev.objective < self.incumbent_cost - IMPROVEMENT:
             self.incumbent = ev.solution
-            self.incumbent_cost = ev.total_latency
+            self.incumbent_cost = ev.objective
             log.debug("bp: incumbent %.4f at %.2f s", self.incumbent_cost, self.elapsed())
             self.progress(0, force=True)
             self._record()

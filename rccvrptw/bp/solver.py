@@ -11,7 +11,7 @@ from rccvrptw.bp.search import BranchAndPrice
 from rccvrptw.compiled import announce_compile
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate, verified
-from rccvrptw.methods import Context
+from rccvrptw.methods import Context, latency_only
 from rccvrptw.problem import ProblemData
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
@@ -22,7 +22,9 @@ __all__ = ["run_bp", "solve_bp", "supports_bp"]
 
 
 def supports_bp(data: ProblemData) -> str | None:
-    """``None`` when branch-and-price applies to ``data``, else why not (a budget set)."""
+    """``None`` when branch-and-price applies to ``data``, else why not (a budget set, another objective)."""
+    if (reason := latency_only("bp", data)) is not None:
+        return reason
     if isinstance(data.uncertainty, Budget) and not data.is_nominal:
         return (
             f"method 'bp' (branch-and-price) supports nominal and box uncertainty, not the budget set "
@@ -73,7 +75,7 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
     if table is not None:
         search.progress(0, force=True)
         table.say(f"bp: {status} after {search.nodes} nodes in {runtime:.2f} s")
-    info = _info(search, ctx, None if start is None else evaluate(data, start).total_latency)
+    info = _info(search, ctx, None if start is None else evaluate(data, start).objective)
     limit = f" (time limit {ctx.time_limit:g} s)" if ctx.time_limit is not None else ""
     if search.incumbent is None:
         message = (
@@ -92,7 +94,7 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
             info=info,
         )
     ev = verified(data, search.incumbent, search.master_cost(search.incumbent), "branch-and-price")
-    objective = ev.total_latency
+    objective = ev.objective
     message = "" if status == "optimal" else ("time limit reached" + limit if ctx.time_limit is not None else "")
     return Result(
         data=data,

@@ -53,6 +53,22 @@ def register(sub: Any) -> None:
         choices=("auto", "construct", "hgs", "none"),
         help="initial plan for bp/milp: insertion heuristic, hybrid genetic search or none (default auto)",
     )
+    goal = p.add_argument_group("objective (default: latency alone, the seed paper's)")
+    goal.add_argument(
+        "--objective",
+        metavar="TERMS",
+        help="weighted terms, e.g. latency=1,idle=0.5 (terms: latency, idle, distance, duration)",
+    )
+    goal.add_argument(
+        "--delayed-departure",
+        action="store_true",
+        help="let routes leave the depot later than 0 when that lowers the objective",
+    )
+    goal.add_argument(
+        "--priority",
+        metavar="ID=W,...",
+        help="latency weights of customers (file ids), e.g. 7=3,12=2 (others keep the file's, default 1)",
+    )
     exact = p.add_argument_group("exact methods (--method bp | milp)")
     exact.add_argument("--gap", type=float, help="relative optimality gap (default 1e-6)")
     exact.add_argument("--threads", type=positive_int, help="solver threads")
@@ -109,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         from rccvrptw.plotting import figure_format
 
         figure_format(args.plot)  # a bad extension fails before the solve, not after
-    data = load_instance(args)
+    data = _with_objective(load_instance(args), args)
     display = _shows_progress(args, data)
     extra: dict[str, Any] = {}
     if args.warm_start is not None:
@@ -144,6 +160,33 @@ def _plot(result: Any, path: str, *, quiet: bool) -> None:
     save_solution_figure(result.data, result, path)
     if not quiet:
         print(f"wrote {path}")
+
+
+def _with_objective(data: Any, args: argparse.Namespace) -> Any:
+    """``data`` with the objective and priorities of ``--objective``, ``--delayed-departure``, ``--priority``."""
+    from rccvrptw.errors import InputError
+    from rccvrptw.objective import Objective
+
+    changes: dict[str, Any] = {}
+    if args.objective is not None or args.delayed_departure:
+        base = Objective.parse(args.objective) if args.objective is not None else data.objective
+        changes["objective"] = Objective(**{**base.to_dict(), "delayed_departure": bool(args.delayed_departure)})
+    if args.priority is not None:
+        priority = data.priority.copy()
+        for item in args.priority.split(","):
+            label, sep, weight = item.partition("=")
+            try:
+                node, value = int(label), float(weight)
+            except ValueError:
+                raise InputError(f"--priority {args.priority!r}: expected ID=WEIGHT items, got {item!r}") from None
+            if not sep:
+                raise InputError(f"--priority {args.priority!r}: expected ID=WEIGHT items, got {item!r}")
+            index = data.index_of(node)
+            if index == 0:
+                raise InputError(f"--priority: node {node} is the depot, not a customer")
+            priority[index] = value
+        changes["priority"] = priority
+    return data.replace(**changes) if changes else data
 
 
 def _shows_progress(args: argparse.Namespace, data: Any) -> bool:

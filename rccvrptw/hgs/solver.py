@@ -24,7 +24,7 @@ from rccvrptw.hgs.population import Individual, Population
 from rccvrptw.hgs.search import LocalSearch, individual
 from rccvrptw.hgs.statistics import IterationRecord
 from rccvrptw.hgs.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
-from rccvrptw.methods import Context, StoppingCriterion
+from rccvrptw.methods import Context, StoppingCriterion, latency_only
 from rccvrptw.problem import ProblemData
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
@@ -73,8 +73,8 @@ class HgsInfo:
 
 
 def supports(data: ProblemData) -> str | None:
-    """HGS handles every instance: nominal, box and budget uncertainty, any fleet."""
-    return None
+    """HGS handles nominal, box and budget uncertainty and any fleet, for the seed's objective."""
+    return latency_only("hgs", data)
 
 
 # ---------------------------------------------------------------------- compilation
@@ -288,7 +288,7 @@ def _result(data: ProblemData, outcome: RunResult, info: HgsInfo) -> Result:
             return dataclasses.replace(
                 none_found,
                 status="feasible",
-                objective=ev.total_latency,
+                objective=ev.objective,
                 solution=ev.solution,
                 evaluation=ev,
                 message=f"stopping criterion met after {info.iterations} iterations",

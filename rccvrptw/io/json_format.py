@@ -13,8 +13,11 @@ An instance::
       "fleet": {"vehicles": 2, "capacity": 3}, # or {"capacities": [3, 5]}
       "epsilon": 0,                            # scalar or matrix
       "budget": null,                          # Γ; null = box
-      "return_to_depot": false
+      "return_to_depot": false,
+      "objective": {"latency": 1, "idle": 0.5, "delayed_departure": false}   # optional
     }
+
+A node may carry a ``priority`` (default 1), its weight in the latency term.
 
 ``node ids`` are the labels used in solution files. A solution file is the JSON written by
 ``rccvrptw solve --output``; only its ``routes`` (customer ids, depot excluded) are needed to
@@ -34,6 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from rccvrptw.errors import InputError, InstanceFormatError
 from rccvrptw.evaluate import Solution
 from rccvrptw.io.atomic import atomic_write_text
+from rccvrptw.objective import Objective
 from rccvrptw.problem import ProblemData
 
 __all__ = [
@@ -57,6 +61,7 @@ class NodeModel(BaseModel):
     due: float = Field(ge=0)
     service_time: float = Field(default=0.0, ge=0)
     demand: float = Field(default=1.0, ge=0)
+    priority: float = Field(default=1.0, ge=0, allow_inf_nan=False)
 
     @model_validator(mode="after")
     def _window(self) -> NodeModel:
@@ -83,6 +88,25 @@ class FleetModel(BaseModel):
         return self
 
 
+class ObjectiveModel(BaseModel):
+    """The objective's weights (terms not given weigh 0; none given: latency alone) and delayed departures."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    latency: float = Field(default=0.0, ge=0, allow_inf_nan=False)
+    idle: float = Field(default=0.0, ge=0, allow_inf_nan=False)
+    distance: float = Field(default=0.0, ge=0, allow_inf_nan=False)
+    duration: float = Field(default=0.0, ge=0, allow_inf_nan=False)
+    delayed_departure: bool = False
+
+    def to_objective(self) -> Objective:
+        """The :class:`~rccvrptw.objective.Objective` (latency alone when no weight is given)."""
+        weights = self.model_dump(exclude={"delayed_departure"})
+        if not self.model_fields_set - {"delayed_departure"}:
+            weights["latency"] = 1.0
+        return Objective(**weights, delayed_departure=self.delayed_departure)
+
+
 class InstanceModel(BaseModel):
     """Schema of a JSON instance file."""
 
@@ -96,6 +120,7 @@ class InstanceModel(BaseModel):
     epsilon: float | list[list[float]] = 0.0
     budget: int | None = Field(default=None, ge=0)
     return_to_depot: bool = False
+    objective: ObjectiveModel | None = None
 
     @model_validator(mode="after")
     def _matrix_or_coordinates(self) -> InstanceModel:
@@ -121,6 +146,8 @@ class InstanceModel(BaseModel):
             return_to_depot=self.return_to_depot,
             name=self.name,
             node_ids=np.array([n.id for n in nodes], dtype=np.int64),
+            priority=[0.0] + [n.priority for n in nodes[1:]],
+            objective=None if self.objective is None else self.objective.to_objective(),
         )
         has_xy = all(n.x is not None and n.y is not None for n in nodes)
         coords = np.array([[n.x, n.y] for n in nodes], dtype=float) if has_xy else None
@@ -175,6 +202,8 @@ def dump_json(data: ProblemData) -> str:
             "service_time": float(data.service_time[i]),
             "demand": float(data.demand[i]),
         }
+        if i and data.priority[i] != 1.0:
+            node["priority"] = float(data.priority[i])
         if data.coordinates is not None:
             node["x"], node["y"] = (float(v) for v in data.coordinates[i])
         nodes.append(node)
@@ -196,6 +225,8 @@ def dump_json(data: ProblemData) -> str:
         "budget": data.budget,
         "return_to_depot": data.return_to_depot,
     }
+    if not data.objective.is_latency:
+        doc["objective"] = data.objective.to_dict()
     return json.dumps(doc, indent=1)
 
 

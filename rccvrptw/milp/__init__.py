@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution
-from rccvrptw.methods import Context, Method
+from rccvrptw.methods import Context, Method, latency_only
 from rccvrptw.milp.base import FORMULATION_NAMES, BuiltModel, MilpInfo, MilpParams, ModelSize, solve_built
 from rccvrptw.milp.seed import build_seed_model, seed_supports
 from rccvrptw.milp.strong import (
@@ -70,9 +70,10 @@ def supports(data: ProblemData) -> str | None:
     """Every instance has a MILP: the strong formulation handles nominal, box and budget sets and any fleet.
 
     The seed formulation's own limit (box only) depends on the parameters and is checked by
-    the runner (:func:`rccvrptw.milp.seed.seed_supports`).
+    the runner (:func:`rccvrptw.milp.seed.seed_supports`). Objectives other than the seed's
+    are not modelled.
     """
-    return None
+    return latency_only("milp", data)
 
 
 def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:

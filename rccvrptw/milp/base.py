@@ -297,7 +297,7 @@ def _usable_start(data: ProblemData, initial_solution: Solution | None) -> tuple
     if not ev.feasible:
         log.warning("initial solution is infeasible and is not used as a MIP start: %s", "; ".join(ev.reasons))
         return None, None
-    return initial_solution, ev.total_latency
+    return initial_solution, ev.objective
 
 
 def _checked_bound(bound: float | None, objective: float, source: str) -> float | None:
@@ -314,7 +314,7 @@ def _incumbent_result(data: ProblemData, built: BuiltModel, raw: RawSolve, commo
     source = f"{built.name} MILP"
     solution = built.routes()
     ev = verified(data, solution, None, source)
-    objective = ev.total_latency
+    objective = ev.objective
     model_objective = raw.objective if raw.objective is not None else objective
     # The model's latencies bound the schedule from below and are tight only at an optimum of
     # the latency variables, so the one-sided check: the model may never be cheaper.
@@ -346,10 +346,10 @@ def _start_result(
     if raw.status == "infeasible":
         raise EvaluationMismatchError(f"{source}: the solver claims infeasibility but the MIP start is feasible")
     ev = verified(data, start, None, f"{source} (MIP start)")
-    bound = _checked_bound(raw.bound, ev.total_latency, source)
+    bound = _checked_bound(raw.bound, ev.objective, source)
     return Result(
         status="feasible",
-        objective=ev.total_latency,
+        objective=ev.objective,
         bound=bound,
         solution=start,
         evaluation=ev,
