@@ -17,6 +17,7 @@ from typing import Any
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.methods import Context, Method, StoppingCriterion, get_method, method_names
+from rccvrptw.objective import Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 from rccvrptw.schedule import infeasibility_reasons
@@ -234,6 +235,8 @@ def _initial_plan(
     hgs = get_method("hgs")
     limit = HGS_WARM_START_SECONDS if time_limit is None else max(0.1, min(HGS_WARM_START_SECONDS, 0.1 * time_limit))
     params = hgs.make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
-    res = hgs.run(data, params, Context.starting_now(limit))
+    # HGS optimises latency alone: for another objective its latency plan is the start
+    seed_problem = data if data.latency_only else data.replace(objective=Objective(), priority=1.0)
+    res = hgs.run(seed_problem, params, Context.starting_now(limit))
     found = res.solution if res.solution is not None and res.is_feasible() else None
     return found, "hgs"
