@@ -10,6 +10,7 @@ from rccvrptw.errors import EvaluationMismatchError, InputError, InstanceFormatE
 from rccvrptw.evaluate import Evaluation, RouteSchedule, Solution, evaluate, evaluate_route
 from rccvrptw.io import read_instance, read_solution, write_json, write_solution
 from rccvrptw.methods import Method, method_names, register_method
+from rccvrptw.objective import Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 from rccvrptw.schedule import Prefix, Tables, infeasibility_reasons, tables
@@ -27,6 +28,7 @@ __all__ = [
     "InstanceFormatError",
     "Method",
     "Nominal",
+    "Objective",
     "Prefix",
     "ProblemData",
     "Result",

@@ -32,8 +32,10 @@ __all__ = [
     "RouteSchedule",
     "Solution",
     "assign_vehicles",
+    "best_departure",
     "evaluate",
     "evaluate_route",
+    "route_objective",
     "verified",
 ]
 

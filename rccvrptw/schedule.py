@@ -57,6 +57,7 @@ __all__ = [
     "Tables",
     "View",
     "arrivals",
+    "departure_breakpoints",
     "extend",
     "infeasibility_reasons",
     "leg",
