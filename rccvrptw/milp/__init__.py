@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution
-from rccvrptw.methods import Context, Method, latency_only
+from rccvrptw.methods import Context, Method
 from rccvrptw.milp.base import FORMULATION_NAMES, BuiltModel, MilpInfo, MilpParams, ModelSize, solve_built
 from rccvrptw.milp.seed import build_seed_model, seed_supports
 from rccvrptw.milp.strong import (
@@ -60,20 +60,21 @@ def build_model(data: ProblemData, formulation: str = "strong") -> BuiltModel:
     ------
     InputError
         For an unknown formulation, or one that cannot represent ``data`` (the seed model
-        and a budget).
+        and a budget, or an objective other than the seed's).
     """
     MilpParams(formulation=formulation)  # the one check of the name
     return FORMULATIONS[formulation](data)
 
 
 def supports(data: ProblemData) -> str | None:
-    """Every instance has a MILP: the strong formulation handles nominal, box and budget sets and any fleet.
+    """Every instance has a MILP: the strong formulation handles every uncertainty set, fleet and objective.
 
-    The seed formulation's own limit (box only) depends on the parameters and is checked by
-    the runner (:func:`rccvrptw.milp.seed.seed_supports`). Objectives other than the seed's
-    are not modelled.
+    The strong model and its ablations honour every term of the objective (priority-weighted
+    latency, idle time, distance, duration) and delayed departures. The seed formulation's
+    own limits (box uncertainty, the seed's objective) depend on the parameters and are
+    checked by the runner (:func:`rccvrptw.milp.seed.seed_supports`).
     """
-    return latency_only("milp", data)
+    return None
 
 
 def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
@@ -82,7 +83,8 @@ def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
     Raises
     ------
     InputError
-        When the formulation cannot represent ``data`` (the seed model and a budget).
+        When the formulation cannot represent ``data`` (the seed model and a budget, or an
+        objective other than the seed's).
     """
     if params.formulation == "seed":
         reason = seed_supports(data)

@@ -39,8 +39,8 @@ log = logging.getLogger(__name__)
 #: Every formulation of ``method="milp"``: the default, the seed paper's model, the ablations.
 FORMULATION_NAMES: tuple[str, ...] = ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain")
 
-#: Relative slack allowed between a model's objective and the evaluator's latency of the same
-#: routes: the solver's primal feasibility tolerance accumulates along a route's latency chain.
+#: Relative slack allowed between a model's objective and the evaluator's objective of the same
+#: routes: the solver's primal feasibility tolerance accumulates along a route's schedule chain.
 MODEL_OBJECTIVE_RTOL = 1e-5
 
 
@@ -145,7 +145,7 @@ class MilpInfo:
     warm_start
         Where the MIP start came from (``"none"``, ``"given"``, ``"construct"``, ``"hgs"``).
     warm_start_objective
-        Worst-case latency of the MIP start (``None`` without a feasible one).
+        Objective of the MIP start, as the evaluator scores it (``None`` without a feasible one).
     start_accepted
         Whether the solver accepted the MIP start (``None``: no start given to it).
     size
@@ -170,7 +170,8 @@ class BuiltModel:
     Attributes
     ----------
     model
-        The Pyomo model (minimisation of total worst-case latency).
+        The Pyomo model (minimisation of the instance's objective: total worst-case latency
+        by default).
     routes
         Reads the routes from the loaded variable values.
     start
@@ -316,8 +317,8 @@ def _incumbent_result(data: ProblemData, built: BuiltModel, raw: RawSolve, commo
     ev = verified(data, solution, None, source)
     objective = ev.objective
     model_objective = raw.objective if raw.objective is not None else objective
-    # The model's latencies bound the schedule from below and are tight only at an optimum of
-    # the latency variables, so the one-sided check: the model may never be cheaper.
+    # The model's schedule variables bound the schedule from below and are tight only at an
+    # optimum of those variables, so the one-sided check: the model may never be cheaper.
     if objective > model_objective + objective_tolerance(model_objective):
         raise EvaluationMismatchError(
             f"{source} objective {model_objective:.6f} is below the evaluator's {objective:.6f} "

@@ -47,14 +47,28 @@ def seed_supports(data: ProblemData) -> str | None:
     """Why the seed model cannot represent ``data`` (``None``: it can).
 
     The model is kept as published: one latency per customer on ``d̄ + ε``, so a budget Γ
-    (which needs one latency per number of deviations used) is out of its reach.
+    (which needs one latency per number of deviations used) is out of its reach, and so is
+    any objective but the seed's (unweighted latency, every route leaving at 0).
     """
+    if not data.latency_only:
+        return (
+            f"formulation 'seed' is kept as published and optimises unweighted latency only, not "
+            f"{_objective_of(data)}; use formulation='strong' (the default), which honours every objective"
+        )
     if isinstance(data.uncertainty, Budget) and not data.is_nominal:
         return (
             f"formulation 'seed' supports box uncertainty only, not {data.uncertainty.describe()}; "
             "use formulation='strong' (the default) for a budget Γ"
         )
     return None
+
+
+def _objective_of(data: ProblemData) -> str:
+    """``the objective latency=1,idle=0.5 with customer priorities`` (the parts that are not the seed's)."""
+    text = f"the objective {data.objective.describe()}"
+    if not bool((data.priority[1:] == 1.0).all()):
+        text += " with customer priorities"
+    return text
 
 
 @dataclass(frozen=True)
@@ -91,7 +105,8 @@ def build_seed_model(data: ProblemData) -> BuiltModel:
     Raises
     ------
     InputError
-        For a budget uncertainty set (see :func:`seed_supports`).
+        For a budget uncertainty set or an objective other than the seed's (see
+        :func:`seed_supports`).
     """
     reason = seed_supports(data)
     if reason is not None:

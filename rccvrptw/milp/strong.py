@@ -46,8 +46,9 @@ from pyomo.common.collections import ComponentMap
 
 from rccvrptw.arcs import eliminate_arcs
 from rccvrptw.errors import EvaluationMismatchError
-from rccvrptw.evaluate import Solution, assign_vehicles
+from rccvrptw.evaluate import Solution, assign_vehicles, best_departure
 from rccvrptw.milp.base import BuiltModel, model_size
+from rccvrptw.objective import Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import Tables, schedule_route, tables, within
 
@@ -214,9 +215,14 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
     """
     opts = options or StrongOptions()
     net = _network(data, tighten=opts.tighten)
+    terms = None if data.latency_only else _objective_terms(data)
     m = pyo.ConcreteModel(name=f"strong[{data.name}]")
     _add_variables(m, net)
-    _add_objective(m, net)
+    if terms is None:
+        _add_objective(m, net)
+    else:
+        _add_term_variables(m, net, terms)
+        _add_weighted_objective(m, net, terms)
     _add_degree(m, net)
     _add_count_flow(m, net)
     if not net.equal_demands:
@@ -232,6 +238,8 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
         _add_positions(m, net)
     if opts.latency_flow:
         _add_latency_bound(m, net)
+    if terms is not None and terms.ends:
+        _add_nominal_ends(m, net, terms)
     size = model_size(
         m,
         arcs=len(net.arcs),
@@ -240,7 +248,11 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
         latency_layers=len(net.layers),
     )
     return BuiltModel(
-        model=m, routes=_route_reader(m, net), start=_start_encoder(data, m, net, opts), name="strong", size=size
+        model=m,
+        routes=_route_reader(m, net),
+        start=_start_encoder(data, m, net, opts, terms),
+        name="strong",
+        size=size,
     )
 
 
@@ -311,6 +323,180 @@ def _add_objective(m: pyo.ConcreteModel, net: _Network) -> None:
     """Minimise the total worst-case latency ``Σ_j l[j,G]`` (the top layer)."""
     top = net.tab.top
     m.obj = pyo.Objective(expr=sum(m.l[j, top] for j in net.customers), sense=pyo.minimize)
+
+
+@dataclass(frozen=True)
+class _Terms:
+    """What an objective other than the seed's (:attr:`ProblemData.latency_only`) adds to the model.
+
+    Attributes
+    ----------
+    objective
+        The weights, and whether departures may be delayed.
+    priority
+        Weight of each customer's worst-case start in the latency term (index 0 the depot).
+    nominal
+        Nominal travel times ``d̄`` (distance, idle time and duration are nominal).
+    ends
+        Idle time or duration is weighted: each route's last nominal start is needed.
+    departures
+        Departures may be delayed and a weighted term rewards it (idle time, duration); with
+        latency and distance alone the best departure is 0, so none is modelled.
+    own_nominal
+        The nominal starts are variables of their own (a box, whose worst view has no nominal
+        layer); for nominal data and a budget they are the latencies' layer 0.
+    """
+
+    objective: Objective
+    priority: np.ndarray
+    nominal: np.ndarray
+    ends: bool
+    departures: bool
+    own_nominal: bool
+
+
+def _objective_terms(data: ProblemData) -> _Terms:
+    """The objective of ``data`` as the strong model sees it (called when it is not the seed's)."""
+    w = data.objective
+    ends = w.idle > 0 or w.duration > 0
+    return _Terms(
+        objective=w,
+        priority=np.asarray(data.priority, dtype=np.float64),
+        nominal=np.asarray(data.travel_time, dtype=np.float64),
+        ends=ends,
+        departures=ends and w.delayed_departure,
+        own_nominal=not data.is_nominal and data.budget is None,
+    )
+
+
+def _departure(m: pyo.ConcreteModel, j: int) -> Any | None:
+    """Departure of the route whose first customer is ``j`` (``None``: every route leaves at 0)."""
+    departure = m.component("departure")
+    return None if departure is None else departure[j]
+
+
+def _nominal_start(m: pyo.ConcreteModel, terms: _Terms, j: int) -> Any:
+    """The variable holding customer ``j``'s nominal service start."""
+    return m.nominal_start[j] if terms.own_nominal else m.l[j, 0]
+
+
+def _add_term_variables(m: pyo.ConcreteModel, net: _Network, terms: _Terms) -> None:
+    """Departures ``t[j]``, nominal starts ``sn[j]`` (a box) and last nominal starts ``z[j]``, as the objective needs.
+
+    ``t[j]`` is the departure of the route whose first customer is ``j`` (0 unless ``x_0j``;
+    at most ``u_j − srv_0 − d_0j``, the latest departure that still serves ``j`` in time);
+    ``sn[j] ∈ [r_j, u_j]`` (on the instance's own ready times: the tightened ones hold for the
+    worst case); ``z[j] ∈ [0, u_j]`` stands for ``sn[j] · x_j0``.
+    """
+    tab, due = net.tab, net.tab.due
+    if terms.departures:
+        first = [j for j in net.customers if (0, j) in net.types_on]
+        latest = {j: max(0.0, float(due[j] - tab.service[0] - tab.base[0, j])) for j in first}
+        m.departure = pyo.Var(first, bounds=lambda _m, j: (0.0, latest[j]))
+        m.departure_used = pyo.Constraint(
+            first, rule=lambda _m, j: m.departure[j] <= latest[j] * _arc_used(m, net, 0, j)
+        )
+    if not terms.ends:
+        return
+    if terms.own_nominal:
+        ready = tab.ready
+        m.nominal_start = pyo.Var(net.customers, bounds=lambda _m, j: (float(ready[j]), float(due[j])))
+    last = [j for j in net.customers if (j, 0) in net.types_on]
+    m.last_start = pyo.Var(last, bounds=lambda _m, j: (0.0, float(due[j])))
+
+
+def _add_weighted_objective(m: pyo.ConcreteModel, net: _Network, terms: _Terms) -> None:
+    r"""Minimise the weighted sum of the terms (:class:`~rccvrptw.objective.Objective`), every one exact.
+
+    With ``X_ij = Σ_t x[t,i,j]``, ``z_j`` the last nominal start of the route ending at ``j``
+    and ``t_j`` the departure of the route starting at ``j``:
+
+    * latency ``Σ_j priority_j · l[j,G]`` (the worst-case starts);
+    * distance ``Σ_(i,j), j≠0 d̄_ij X_ij`` plus ``Σ_j d̄_j0 X_j0`` when ``return_to_depot``;
+    * idle time, by telescoping: on a route ``0 → v1 → … → vm`` the nominal waiting sums to
+      ``sn_vm − t − srv_0 − Σ_(k<m) srv_vk − Σ d̄`` over its arcs up to ``vm``, hence
+      ``Σ_j z_j − Σ_j (srv_0 X_0j + t_j) − Σ_j srv_j + Σ_j srv_j X_j0 − Σ_(i,j), j≠0 d̄_ij X_ij``;
+    * duration ``Σ_j z_j + Σ_j (srv_j + [return] d̄_j0) X_j0 − Σ_j t_j`` (end minus departure).
+
+    **Why the optimum takes the true values.** For fixed arcs and departures every service
+    start is only bounded from below (the recursion's constraints and the windows' ready
+    times), so the true schedule — the earliest one, leaving at ``t`` — is feasible and lies
+    below every feasible point, stop by stop; a plan cannot lower ``sn`` below it. ``z_j`` is
+    only bounded by ``z_j ≥ sn_j − u_j (1 − X_j0)`` and ``z_j ≥ 0``: ``z_j ≥ sn_j`` at a route's last
+    customer, nothing elsewhere (``sn_j ≤ u_j``). The objective's coefficients on ``z``,
+    ``sn`` (through ``z``) and ``l`` are non-negative, so for fixed arcs and departures its
+    least value is at the true schedule with ``z_j = sn_j X_j0``: exactly the evaluator's terms.
+    Where a coefficient is 0 (a customer of priority 0, an unweighted term) the variable may
+    sit above its true value, which changes nothing. The departure's coefficient is negative
+    (idle time and duration fall as the route leaves later), but every start it delays is
+    bounded by ``sn ≥ t + …``, and the model's least value over ``t`` is the least cost over
+    the departures, :func:`rccvrptw.evaluate.best_departure`'s.
+    """
+    w, p, d = terms.objective, terms.priority, terms.nominal
+    s, top, back = net.tab.service, net.tab.top, net.tab.return_to_depot
+    ends = w.idle + w.duration
+    arc_cost: dict[_Arc, float] = {}
+    for i, j in net.arcs:
+        if j != 0:
+            cost = (w.distance - w.idle) * float(d[i, j])
+        else:
+            cost = ends * float(s[i]) + ((w.distance + w.duration) * float(d[i, 0]) if back else 0.0)
+        if i == 0:
+            cost -= w.idle * float(s[0])
+        arc_cost[(i, j)] = cost
+    expr: Any = -w.idle * float(s[1:].sum())
+    if w.latency > 0:
+        expr += sum(w.latency * float(p[j]) * m.l[j, top] for j in net.customers if p[j] > 0)
+    expr += sum(cost * _arc_used(m, net, i, j) for (i, j), cost in arc_cost.items() if cost != 0.0)
+    if terms.ends:
+        expr += sum(ends * m.last_start[j] for j in m.last_start)
+    if terms.departures:
+        expr -= sum(ends * m.departure[j] for j in m.departure)
+    m.obj = pyo.Objective(expr=expr, sense=pyo.minimize)
+
+
+def _add_nominal_ends(m: pyo.ConcreteModel, net: _Network, terms: _Terms) -> None:
+    """The nominal schedule (a box: its own recursion on ``d̄``) and ``z_j ≥ sn_j − u_j (1 − x_j0)``.
+
+    A box's nominal starts follow the model's worst-case propagation on ``d̄``:
+    ``sn_j ≥ (srv_0 + d̄_0j) x_0j + t_j`` and ``sn_j ≥ sn_i + srv_i + d̄_ij − M_ij (1 − x_ij)``
+    with ``M_ij = max(0, u_i + srv_i + d̄_ij − r_j)`` (skipped when ``M ≤ 0``). ``z_j`` is also
+    at least ``r_j x_j0`` and, for nominal data with the time flow, ``y[j,0] = l[j,0] x_j0``
+    (cuts that the true values meet; see :func:`_add_weighted_objective`).
+    """
+    tab, d = net.tab, terms.nominal
+    s, due = tab.service, tab.due
+    if terms.own_nominal:
+        ready = tab.ready
+
+        def nominal(_m: Any, i: int, j: int) -> Any:
+            x = _arc_used(m, net, i, j)
+            if i == 0:
+                lead = float(s[0] + d[0, j])
+                departure = _departure(m, j)
+                if departure is not None:
+                    return m.nominal_start[j] >= lead * x + departure
+                if lead <= ready[j]:
+                    return pyo.Constraint.Skip
+                return m.nominal_start[j] >= lead * x
+            bm = max(0.0, float(due[i] + s[i] + d[i, j]) - float(ready[j]))
+            if bm <= 0.0:
+                return pyo.Constraint.Skip
+            return m.nominal_start[j] >= m.nominal_start[i] + float(s[i] + d[i, j]) - bm * (1 - x)
+
+        m.nominal_prop = pyo.Constraint(net.customer_arcs, rule=nominal)
+    low = {j: float(_nominal_start(m, terms, j).lb) for j in m.last_start}
+    m.last_low = pyo.Constraint(
+        list(m.last_start),
+        rule=lambda _m, j: (
+            m.last_start[j] >= _nominal_start(m, terms, j) - float(due[j]) * (1 - _arc_used(m, net, j, 0))
+        ),
+    )
+    m.last_ready = pyo.Constraint(
+        list(m.last_start), rule=lambda _m, j: m.last_start[j] >= low[j] * _arc_used(m, net, j, 0)
+    )
+    if tab.layers == 0 and not terms.own_nominal and m.component("y") is not None:
+        m.last_flow = pyo.Constraint(list(m.last_start), rule=lambda _m, j: m.last_start[j] >= m.y[j, 0])
 
 
 def _add_degree(m: pyo.ConcreteModel, net: _Network) -> None:
@@ -389,7 +575,8 @@ def _big_m(net: _Network, i: int, j: int, travel: np.ndarray) -> float:
 def _add_time_propagation(m: pyo.ConcreteModel, net: _Network) -> None:
     """``l[j,γ] ≥ l[i,γ] + srv_i + d̄_ij − M_ij (1 − x_ij)`` on every layer, per-arc big-M (skipped when ``M ≤ 0``).
 
-    The first arc leaves the depot at ``srv_0``; every layer above 0 may deviate on it.
+    The first arc leaves the depot at ``srv_0`` (plus the route's departure when departures
+    may be delayed, :func:`_add_term_variables`); every layer above 0 may deviate on it.
     """
     base, dev, s, ready = net.tab.base, net.tab.deviated, net.tab.service, net.ready
 
@@ -397,6 +584,9 @@ def _add_time_propagation(m: pyo.ConcreteModel, net: _Network) -> None:
         x = _arc_used(m, net, i, j)
         if i == 0:
             lead = float(s[0] + (dev if g > 0 else base)[0, j])
+            departure = _departure(m, j)
+            if departure is not None:
+                return m.l[j, g] >= lead * x + departure
             if lead <= ready[j]:
                 return pyo.Constraint.Skip
             return m.l[j, g] >= lead * x
@@ -440,7 +630,7 @@ def _add_time_flow(m: pyo.ConcreteModel, net: _Network) -> None:
     ``r_i x ≤ y ≤ latest_leave x``, ``Σ_j y_ij = l[i,top]``, ``l[j,top] ≥ Σ_i y_ij + (srv_i + d̄_ij) x_ij``.
     Without layers this is exact; with layers it keeps every customer arc at ``base`` (a
     relaxation of the deviation rule, valid because ``l[·,top] ≥ l[·,top−1]``), while the first
-    arc may deviate on the top layer.
+    arc may deviate on the top layer (and carries the route's departure when it may be delayed).
     """
     tab, into, out_of, ready = net.tab, net.into, net.out_of, net.ready
     base, dev, s, due, top = tab.base, tab.deviated, tab.service, tab.due, tab.top
@@ -449,14 +639,15 @@ def _add_time_flow(m: pyo.ConcreteModel, net: _Network) -> None:
     m.ylo = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] >= float(ready[i]) * _arc_used(m, net, i, j))
     m.yup = pyo.Constraint(yarcs, rule=lambda _m, i, j: m.y[i, j] <= _latest_leave(tab, i, j) * _arc_used(m, net, i, j))
     m.yout = pyo.Constraint(net.customers, rule=lambda _m, i: sum(m.y[a] for a in out_of[i]) == m.l[i, top])
-    m.yin = pyo.Constraint(
-        net.customers,
-        rule=lambda _m, j: (
-            m.l[j, top]
-            >= sum(m.y[i, j] + float(s[i] + base[i, j]) * _arc_used(m, net, i, j) for (i, _) in into[j] if i != 0)
-            + sum(float(s[0] + dev[0, j]) * _arc_used(m, net, 0, j) for (i, _) in into[j] if i == 0)
-        ),
-    )
+
+    def arrive(_m: Any, j: int) -> Any:
+        reach = sum(
+            m.y[i, j] + float(s[i] + base[i, j]) * _arc_used(m, net, i, j) for (i, _) in into[j] if i != 0
+        ) + sum(float(s[0] + dev[0, j]) * _arc_used(m, net, 0, j) for (i, _) in into[j] if i == 0)
+        departure = _departure(m, j)
+        return m.l[j, top] >= (reach if departure is None else reach + departure)
+
+    m.yin = pyo.Constraint(net.customers, rule=arrive)
 
 
 def _add_return_to_depot(m: pyo.ConcreteModel, net: _Network) -> None:
@@ -538,24 +729,57 @@ def _route_reader(m: pyo.ConcreteModel, net: _Network) -> Callable[[], Solution]
 
 
 def _start_encoder(
-    data: ProblemData, m: pyo.ConcreteModel, net: _Network, opts: StrongOptions
+    data: ProblemData, m: pyo.ConcreteModel, net: _Network, opts: StrongOptions, terms: _Terms | None = None
 ) -> Callable[[Solution], Mapping[Any, float]]:
-    """Encode a feasible plan as a MIP start (empty when it uses an eliminated arc or finds no vehicle)."""
+    """Encode a feasible plan as a MIP start (empty when it uses an eliminated arc or finds no vehicle).
+
+    With an objective other than the seed's, each route leaves at its best departure
+    (:func:`rccvrptw.evaluate.best_departure`, when departures are modelled) and the nominal
+    starts, last starts and departures are written too.
+    """
     q = net.tab.demand
 
     def start(solution: Solution) -> Mapping[Any, float]:
         values = _zero_start(m, net, opts)
+        if terms is not None:
+            for name in ("departure", "last_start"):
+                component = m.component(name)
+                for key in component if component is not None else ():
+                    values[component[key]] = 0.0
         plan = [list(r) for r in solution.routes if len(r)]
         vehicles = assign_vehicles(data, [float(sum(q[c] for c in r)) for r in plan])
         for route, k in zip(plan, vehicles):
             if k < 0:
                 return {}
             t = net.capacities.index(float(data.capacity[k]))
-            if not _write_route(values, m, net, opts, t, route):
+            if terms is None:
+                if not _write_route(values, m, net, opts, t, route):
+                    return {}
+                continue
+            departure = best_departure(data, route) if terms.departures else 0.0
+            if not _write_route(values, m, net, opts, t, route, departure):
                 return {}
+            _write_terms(values, data, m, terms, route, departure)
         return values
 
     return start
+
+
+def _write_terms(
+    values: Any, data: ProblemData, m: pyo.ConcreteModel, terms: _Terms, route: list[int], departure: float
+) -> None:
+    """Write one route's departure, nominal starts and last nominal start into ``values``."""
+    if terms.departures:
+        values[m.departure[route[0]]] = float(departure)
+    if not terms.ends:
+        return
+    nominal = schedule_route(tables(data, "evaluate"), route, departure=departure).start[:, 0]
+    if terms.own_nominal:
+        for c, sn in zip(route, nominal):
+            values[m.nominal_start[c]] = float(sn)
+    for c in route:
+        if c in m.last_start:
+            values[m.last_start[c]] = float(nominal[-1]) if c == route[-1] else 0.0
 
 
 def _zero_start(m: pyo.ConcreteModel, net: _Network, opts: StrongOptions) -> Any:
@@ -578,11 +802,20 @@ def _zero_start(m: pyo.ConcreteModel, net: _Network, opts: StrongOptions) -> Any
 
 
 def _write_route(
-    values: Any, m: pyo.ConcreteModel, net: _Network, opts: StrongOptions, t: int, route: list[int]
+    values: Any,
+    m: pyo.ConcreteModel,
+    net: _Network,
+    opts: StrongOptions,
+    t: int,
+    route: list[int],
+    departure: float = 0.0,
 ) -> bool:
-    """Write one route driven by a vehicle of type ``t`` into ``values``; ``False`` if it uses an eliminated arc."""
+    """Write one route driven by a vehicle of type ``t``, leaving at ``departure``, into ``values``.
+
+    ``False`` if it uses an eliminated arc.
+    """
     q, top = net.tab.demand, net.tab.top
-    times = schedule_route(net.tab, route).start  # one column per layer of the model
+    times = schedule_route(net.tab, route, departure=departure).start  # one column per layer of the model
     remaining = len(route)
     load = float(sum(q[c] for c in route))
     for pos, (i, j) in enumerate(itertools.pairwise([0, *route, 0])):
