@@ -60,20 +60,17 @@ def choose_method(data: ProblemData) -> tuple[str, str]:
 
     Branch-and-price where it applies (nominal and box sets), the strong MILP where only it
     does (a budget set), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic
-    search beyond, with a time limit. An objective other than unweighted latency goes to
-    enumeration (the one method honouring it so far), or is an :class:`InputError` beyond
-    its size.
+    search beyond, with a time limit. Each method's ``supports`` decides what it honours (an
+    objective, an uncertainty set); beyond the exact methods' size an instance the genetic
+    search cannot take is an :class:`InputError` saying why.
     """
     n = data.num_customers
-    if not data.latency_only:
-        reason = get_method("enumerate").supports(data)
+    if n > AUTO_EXACT_LIMIT:
+        reason = get_method("hgs").supports(data)
         if reason is not None:
             raise InputError(
-                f"{data.name!r}: only method 'enumerate' optimises objectives other than "
-                f"unweighted latency so far, and {reason}"
+                f"{data.name!r}: {n} customers, beyond the exact methods' {AUTO_EXACT_LIMIT}, and {reason}"
             )
-        return "enumerate", "enumeration: the one method that honours the objective " + data.objective.describe()
-    if n > AUTO_EXACT_LIMIT:
         return "hgs", f"{n} customers, beyond the exact methods' {AUTO_EXACT_LIMIT}: hybrid genetic search"
     bp = get_method("bp")
     reason = bp.supports(data)

@@ -197,12 +197,16 @@ def test_methods_that_do_not_honour_an_objective_refuse_it(method: str, rc_207_4
             rc.solve(variant, method)
 
 
-def test_auto_uses_enumeration_for_other_objectives(rc_207_4: rc.ProblemData) -> None:
+def test_auto_picks_a_method_that_honours_the_objective(rc_207_4: rc.ProblemData) -> None:
+    """auto goes to an exact method whose ``supports`` takes the objective; beyond their size, HGS
+    must take it too, or the error says why."""
     res = rc.solve(rc_207_4.replace(objective=Objective(latency=1, distance=1)))
-    assert res.method == "enumerate" and res.status == "optimal"
+    assert res.method in ("bp", "milp") and res.status == "optimal"
+    assert res.objective == pytest.approx(rc.solve(res.data, "enumerate").objective)
     assert res.to_dict()["terms"] == pytest.approx(res.evaluation.terms)
+    rng = np.random.default_rng(0)
     big = rc.ProblemData.from_coordinates(
-        np.arange(24.0).reshape(12, 2), ready=[0] * 12, due=[1e4] * 12, capacity=20, vehicles=2
+        rng.uniform(0, 100, size=(160, 2)), ready=[0] * 160, due=[1e5] * 160, capacity=200, vehicles=3
     ).replace(objective=Objective(idle=1))
-    with pytest.raises(rc.InputError, match="only method 'enumerate'"):
+    with pytest.raises(rc.InputError, match="beyond the exact methods' 150, and method 'hgs'"):
         rc.solve(big)
