@@ -167,7 +167,8 @@ class Result:
         if ev is not None:
             lines.append(
                 f"routes     {len(ev.routes)} used of {self.data.num_vehicles}, "
-                f"idle time {ev.idle_time:.2f}, nominal latency {ev.nominal_total_latency:.4f}"
+                f"idle time {ev.idle_time:.2f} (worst case; nominal {ev.nominal_idle_time:.2f}), "
+                f"nominal latency {ev.nominal_total_latency:.4f}"
             )
             for k, r in enumerate(ev.routes):
                 lines.append(
