@@ -1,8 +1,11 @@
 r"""Branch-and-price on the route-based set-partitioning model (``method="bp"``).
 
-Master problem over routes ``r`` (columns), ``λ_r ≥ 0``, ``c_r`` the route's worst-case
+Master problem over routes ``r`` (columns), ``λ_r ≥ 0``, ``c_r`` the route's objective leaving
+the depot at 0 (:func:`rccvrptw.bp.costs.route_cost`): for the seed's objective its worst-case
 latency (:func:`rccvrptw.schedule.route_latency` on the ``"worst"`` tables: the nominal
-schedule, or a box's schedule on ``d̄ + ε``)::
+schedule, or a box's schedule on ``d̄ + ε``), otherwise the weighted sum of its
+priority-weighted worst-case latency and its nominal idle time, distance and duration, which
+is additive over routes like every term of :class:`~rccvrptw.objective.Objective`::
 
     min  Σ_r c_r λ_r
     s.t. Σ_r a_ir λ_r = 1                       i ∈ C        (serve once; π_i)
@@ -12,12 +15,14 @@ Vehicle capacities sorted ``c_1 > c_2 > … > c_T`` with ``m_t`` vehicles each,
 ``M_t = m_1 + … + m_t``, ``c_(T+1) = −∞``: the route counts needing a vehicle of capacity
 ``≥ c_t`` (Hall's condition for the nested capacity sets), the last row being ``Σ λ ≤ K``.
 Partitioning (``= 1``) rows, not covering: with windows, dropping a visit may make a route
-later, not earlier. One artificial column per customer row (cost above any plan's latency)
-keeps every restricted master feasible.
+later, not earlier. One artificial column per customer row (cost above any plan's objective,
+:func:`rccvrptw.bp.costs.plan_upper_bound`) keeps every restricted master feasible.
 
 Pricing (:mod:`rccvrptw.bp.pricing`): routes of negative reduced cost
 ``c_r − Σ_{i∈r} π_i − Σ_t μ_t [q_r > c_(t+1)]`` by forward labelling with ng-route memory;
-first with a heuristic dominance, then exact. The LP bound with ng-routes is valid; an
+first with a heuristic dominance, then exact; with a weighted objective a label also carries
+its nominal time, and the dominance allows for the idle time and duration it may still
+cost. The LP bound with ng-routes is valid; an
 integer solution uses only elementary routes (a repeated customer would cover its row twice).
 
 Branching (:mod:`rccvrptw.bp.search`): first on the number of routes ``Σ λ`` when
@@ -30,7 +35,8 @@ the restricted master solved as a MIP over the columns generated (HiGHS). The re
 is re-checked by the evaluator (:func:`rccvrptw.evaluate.verified`).
 
 Budget uncertainty (``Γ ≥ 1``) is refused: a route's worst case is then not one schedule, so
-neither the column costs nor the labels apply; ``method="milp"`` solves it.
+neither the column costs nor the labels apply; ``method="milp"`` solves it. Delayed departures
+(``objective.delayed_departure``) are refused too: every route leaves the depot at 0 here.
 
 References
 ----------
@@ -57,5 +63,5 @@ METHOD = Method(
     exact=True,
     accepts_stop=False,
     accepts_initial_solution=True,
-    description="branch-and-price on routes (exact; nominal and box uncertainty, wide time windows)",
+    description="branch-and-price on routes (exact; nominal and box uncertainty, any objective, departures at 0)",
 )

@@ -1,7 +1,8 @@
 """The restricted master LP of branch-and-price (highspy), its columns and the pricing call.
 
-Columns are routes; a route's cost is its worst-case latency
-(:func:`rccvrptw.schedule.route_latency` on the ``"worst"`` tables), the same float the
+Columns are routes; a route's cost is its objective at departure 0
+(:func:`rccvrptw.bp.costs.route_cost`: for the seed's objective the worst-case latency of
+:func:`rccvrptw.schedule.route_latency` on the ``"worst"`` tables), the same float the
 labelling (:mod:`rccvrptw.bp.pricing`) accumulates. See :mod:`rccvrptw.bp` for the model.
 """
 
@@ -17,11 +18,12 @@ from typing import Any
 import numpy as np
 
 from rccvrptw.arcs import eliminate_arcs
+from rccvrptw.bp.costs import plan_upper_bound, route_cost, route_costs
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_LABEL_LIMIT, ng_neighbourhoods, price_routes
 from rccvrptw.highs import match_highs_threads
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import TOLERANCE, route_latency, tables
+from rccvrptw.schedule import TOLERANCE, tables
 
 __all__ = ["REDUCED_COST_TOL", "Master", "Pricing", "new_highs"]
 
@@ -55,11 +57,11 @@ def new_highs(threads: int | None) -> Any:
 
 @dataclass(frozen=True)
 class Pricing:
-    """One labelling run: its status, the routes of negative reduced cost and their latencies."""
+    """One labelling run: its status, the routes of negative reduced cost and their column costs."""
 
     status: int
     routes: list[tuple[int, ...]]
-    latencies: list[float]
+    costs: list[float]
     min_reduced_cost: float
 
 
@@ -89,7 +91,13 @@ class Master:
         self.base_allowed = self._base_arcs()
         self.ng_size = min(params.ng_size or n, n)
         self.ng = ng_neighbourhoods(self.tab.deviated, self.ng_size)
-        self.art_cost = 10.0 * float(np.sum(self.tab.due[1:])) + 1000.0
+        self.route_costs = route_costs(data)
+        #: Cost of an artificial column: above any plan's objective (for the seed's, Σ u_i).
+        self.art_cost = (
+            10.0 * float(np.sum(self.tab.due[1:])) + 1000.0
+            if data.latency_only
+            else 10.0 * plan_upper_bound(data) + 1000.0
+        )
         self.max_cols = params.columns_per_iteration or max(20, 2 * n)
         self.h = self._empty_master(params.threads)
         self.routes: list[tuple[int, ...]] = []
@@ -135,8 +143,8 @@ class Master:
         return lower, upper
 
     def route_cost(self, route: tuple[int, ...]) -> float | None:
-        """Worst-case latency of ``route`` (``None`` if it misses a window, the return or the capacity)."""
-        cost = route_latency(self.tab, route, self.capacity)
+        """Objective of ``route`` at departure 0 (``None`` if it misses a window, the return or the capacity)."""
+        cost = route_cost(self.tab, self.route_costs, route, self.capacity)
         return None if math.isinf(cost) else cost
 
     def fleet_coefficients(self, route: tuple[int, ...]) -> list[int]:
@@ -275,8 +283,9 @@ class Master:
         # duals of the capacity rows are <= 0; clip round-off so the load dominance holds
         penalties[:-1] = np.maximum(penalties[:-1], 0.0)
         t0 = time.perf_counter()
-        status, routes, lengths, rcs, lats, min_rc, labels = price_routes(
+        status, routes, lengths, rcs, costs, min_rc, labels = price_routes(
             self.tab,
+            self.route_costs,
             float(self.capacity),
             pi,
             self.thresholds,
@@ -294,7 +303,7 @@ class Master:
         self.label_limit_hits += int(status == STATUS_LABEL_LIMIT)
         keep = [r for r in range(routes.shape[0]) if rcs[r] < -REDUCED_COST_TOL]
         out = [tuple(int(v) for v in routes[r, : lengths[r]]) for r in keep]
-        return Pricing(int(status), out, [float(lats[r]) for r in keep], float(min_rc))
+        return Pricing(int(status), out, [float(costs[r]) for r in keep], float(min_rc))
 
     def solve_as_mip(self, seconds: float, gap: float) -> list[tuple[int, ...]] | None:
         """The master as a MIP over the elementary columns generated (no branching decisions).

@@ -1,14 +1,45 @@
-"""Pricing for branch-and-price: a forward labelling for the latency ESPPRC.
+"""Pricing for branch-and-price: a forward labelling for the ESPPRC of the route costs.
 
-A route's latency is the sum of its worst-case service starts, and each start depends only
-on the previous stop's departure (:mod:`rccvrptw.schedule`, one layer: the nominal schedule
-or a box's worst case on ``d̄ + ε``). So a forward label ``(node, leave, load, cost,
-memory)`` carries everything an extension needs; ``cost`` is the reduced cost so far,
-``Σ start − Σ π``. A label ``A`` dominates ``B`` at the same node when
-``leave_A ≤ leave_B``, ``cost_A ≤ cost_B``, ``load_A ≤ load_B`` and ``memory_A ⊆ memory_B``:
-every extension of ``B`` is feasible for ``A`` with service starts no later (the schedule is
-non-decreasing in the departure time), hence latency no larger, and the closing penalty (the
-fleet rows' duals, non-decreasing in the load) no larger.
+**The seed's objective** (``costs.weighted`` false). A route's latency is the sum of its
+worst-case service starts, and each start depends only on the previous stop's departure
+(:mod:`rccvrptw.schedule`, one layer: the nominal schedule or a box's worst case on
+``d̄ + ε``). So a forward label ``(node, leave, load, cost, memory)`` carries everything an
+extension needs; ``cost`` is the reduced cost so far, ``Σ start − Σ π``. A label ``A``
+dominates ``B`` at the same node when ``leave_A ≤ leave_B``, ``cost_A ≤ cost_B``,
+``load_A ≤ load_B`` and ``memory_A ⊆ memory_B``: every extension of ``B`` is feasible for
+``A`` with service starts no later (the schedule is non-decreasing in the departure time),
+hence latency no larger, and the closing penalty (the fleet rows' duals, non-decreasing in
+the load) no larger.
+
+**Any other objective** (:mod:`rccvrptw.bp.costs`: priority-weighted worst-case latency,
+nominal idle time, nominal distance, nominal duration, non-negative weights, departures at
+0). A label also carries ``nom``, its departure on the nominal schedule (on ``d̄``; equal to
+``leave`` when the instance is nominal), and ``cost`` is the route's cost so far less the
+duals: ``Σ (w_lat·p_k·W_k + w_idle·waiting_k + w_dist·d̄_k) − Σ π``, every term per stop.
+Closing at the last stop adds ``w_dist·b + w_dur·(nom + b)`` (``b`` the nominal return arc
+with ``return_to_depot``, else 0). Write ``E_S(x)`` for the nominal end of a completion ``S``
+(the stops after the label, then the closing) entered at nominal departure ``x``: a
+max-plus function, ``E_S(x) = max(x + D, C)``, non-decreasing with slope 0 or 1. The waiting
+along ``S`` telescopes: ``Σ waiting = E_S(x) − x − busy_S`` (``busy_S`` the travel and
+service of ``S``, independent of the times), so the cost of ``S`` from a label is::
+
+    add_S(leave) + w_idle·(E_S(nom) − nom) + w_dur·E_S(nom) + const_S
+
+``add_S(leave)`` the weighted worst-case starts of ``S`` (non-decreasing in ``leave``, weights
+and priorities being ``≥ 0``), ``const_S`` the distance and ``−w_idle·busy_S``. Hence ``A``
+dominates ``B`` at the same node (every completion of ``B`` is feasible for ``A`` — feasibility
+is decided on the worst case alone — and costs ``A`` no more) when ``leave_A ≤ leave_B``,
+``load_A ≤ load_B``, ``memory_A ⊆ memory_B`` and::
+
+    cost_A + slack(nom_A, nom_B) ≤ cost_B,
+    slack = w_idle·(nom_B − nom_A)  if nom_A < nom_B   (A may wait that much more later on)
+          = w_dur·(nom_A − nom_B)   otherwise           (A may end that much later)
+
+since ``0 ≤ E_S(nom_B) − E_S(nom_A) ≤ nom_B − nom_A`` when ``nom_A ≤ nom_B`` (and the mirror
+image otherwise) bounds the difference of the nominal parts by the slack. An earlier nominal
+time is thus not simply better: with an idle weight it may buy more waiting. With ``w_idle =
+w_dur = 0`` the slack vanishes and the rule is the seed's; on a nominal instance ``nom = leave``
+so only the first case arises.
 
 ``memory`` is the ng-route memory (Baldacci, Mingozzi & Roberti 2011): extending to ``j``
 keeps the customers of the memory that lie in ``j``'s neighbourhood ``N(j)`` and adds ``j``;
@@ -19,7 +50,8 @@ labels, still only ng-feasible routes).
 Every extension is one call of the compiled schedule algebra
 (:func:`rccvrptw.schedule_jit.advance`), so a label's latency is the same float as
 :func:`rccvrptw.schedule.route_latency` of its route, and column costs agree with the
-evaluator.
+evaluator; with a weighted objective the label's cost is the same float as
+:func:`rccvrptw.bp.costs.route_cost`.
 
 References
 ----------
@@ -83,6 +115,7 @@ def ng_neighbourhoods(time: np.ndarray, size: int) -> np.ndarray:
 @njit(cache=True)
 def price_routes(  # type: ignore[no-untyped-def]
     tab,
+    costs,
     capacity,
     duals,
     thresholds,
@@ -101,6 +134,9 @@ def price_routes(  # type: ignore[no-untyped-def]
     tab
         The one-layer schedule tables (:func:`rccvrptw.schedule.tables` of view ``"worst"``
         for a nominal or box instance).
+    costs
+        The objective's weights (:func:`rccvrptw.bp.costs.route_costs`); ``costs.weighted``
+        false is the seed's latency, accumulated as before.
     capacity
         Largest load a route may carry.
     duals
@@ -125,20 +161,23 @@ def price_routes(  # type: ignore[no-untyped-def]
     Returns
     -------
     tuple
-        ``(status, routes, lengths, reduced_costs, latencies, min_reduced_cost, labels)``;
-        ``routes[k, :lengths[k]]`` is the k-th route by increasing reduced cost (only routes
+        ``(status, routes, lengths, reduced_costs, route_costs, min_reduced_cost, labels)``;
+        ``route_costs[k]`` is the column cost of the k-th route (its objective, the duals
+        left out); ``routes[k, :lengths[k]]`` is the k-th route by increasing reduced cost (only routes
         with reduced cost below ``−NEGATIVE_REDUCED_COST``); ``min_reduced_cost`` is over
         every route closed (``inf`` when none), exact only for a complete run with
         ``use_sets``.
     """
     n = tab.base.shape[0] - 1
     words = ng.shape[1]
-    node, parent, leaves, loads, costs, lats, alive, mem = _new_labels(1024, words)
+    weighted = costs.weighted
+    node, parent, leaves, noms, loads, cs, lats, alive, mem = _new_labels(1024, words)
     count = 0
     buckets = np.empty((n + 1, 64), dtype=np.int32)  # per-node lists of live labels
     bucket_len = np.zeros(n + 1, dtype=np.int64)
     cand = np.empty(64, dtype=np.int32)  # closed routes of negative reduced cost, by their last label
     cand_rc = np.empty(64, dtype=np.float64)
+    cand_cost = np.empty(64, dtype=np.float64)
     ncand = 0
     min_rc = np.inf
     status = STATUS_COMPLETE
@@ -160,7 +199,7 @@ def price_routes(  # type: ignore[no-untyped-def]
             if processed % _TIME_CHECK == 0 and _now() > deadline:
                 status = STATUS_TIME_LIMIT
                 break
-        i, leave0, load0, cost0, lat0 = _label_state(node, leaves, loads, costs, lats, k, depot_leave)
+        i, leave0, nom0, load0, cost0, lat0 = _label_state(node, leaves, noms, loads, cs, lats, k, depot_leave)
         for j in range(1, n + 1):
             if j == i or not allowed[i, j]:
                 continue
@@ -174,41 +213,67 @@ def price_routes(  # type: ignore[no-untyped-def]
             if start > tab.due[j] + TOLERANCE:
                 continue
             leave = leave_out[0]
-            c = cost0 + start - duals[j]
             _ng_memory(mem, k, ng, j, new_mem)
-            if _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):
-                continue
+            if weighted:
+                # the nominal schedule (idle, distance, duration), as :func:`rccvrptw.bp.costs.route_cost`
+                travel = costs.nominal[i, j]
+                arrival = nom0 + travel
+                nom_start = arrival if arrival > tab.ready[j] else tab.ready[j]
+                nom = nom_start + tab.service[j]
+                step = costs.latency[j] * start + costs.idle * (nom_start - arrival) + costs.distance * travel
+                c = cost0 + step - duals[j]
+                lat = lat0 + step
+                if _dominated_weighted(
+                    leaves, noms, cs, loads, mem, alive, buckets, bucket_len, j, leave, nom, c, q, new_mem,
+                    use_sets, costs.idle, costs.duration,
+                ):  # fmt: skip
+                    continue
+            else:
+                nom = leave
+                c = cost0 + start - duals[j]
+                lat = lat0 + start
+                if _dominated(leaves, cs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):
+                    continue
             if count >= max_labels:
                 status = STATUS_LABEL_LIMIT
                 break
             if count >= node.shape[0]:
-                node, parent, leaves, loads, costs, lats, alive, mem = _grow_labels(
-                    node, parent, leaves, loads, costs, lats, alive, mem, count
+                node, parent, leaves, noms, loads, cs, lats, alive, mem = _grow_labels(
+                    node, parent, leaves, noms, loads, cs, lats, alive, mem, count
                 )
             lab = count
             count += 1
             _store_label(
-                node, parent, leaves, loads, costs, lats, alive, mem, lab, j, k, leave, q, c, lat0 + start, new_mem
+                node, parent, leaves, noms, loads, cs, lats, alive, mem, lab, j, k, leave, nom, q, c, lat, new_mem
             )
             buckets = _list_label(buckets, bucket_len, j, lab)
             if not allowed[j, 0] or return_lateness(tab, leave_out, j) > TOLERANCE:
                 continue
-            rc = _closing_cost(c, q, thresholds, penalties)
+            if weighted:
+                back = costs.nominal[j, 0] if tab.return_to_depot else 0.0
+                close = costs.distance * back + costs.duration * (nom + back)
+                rc = _closing_cost(c + close, q, thresholds, penalties)
+                route_cost = lat + close
+            else:
+                rc = _closing_cost(c, q, thresholds, penalties)
+                route_cost = lat
             if rc < min_rc:
                 min_rc = rc
             if rc < -NEGATIVE_REDUCED_COST:
-                cand, cand_rc, ncand = _add_candidate(cand, cand_rc, ncand, lab, rc)
+                cand, cand_rc, cand_cost, ncand = _add_candidate(cand, cand_rc, cand_cost, ncand, lab, rc, route_cost)
         k += 1
-    return _best_routes(node, parent, lats, cand[:ncand], cand_rc[:ncand], max_cols, status, min_rc, count)
+    return _best_routes(node, parent, cand[:ncand], cand_rc[:ncand], cand_cost[:ncand], max_cols, status, min_rc, count)
 
 
 @njit(cache=True)
 def _new_labels(size, words):  # type: ignore[no-untyped-def]
-    """Storage for ``size`` labels: node, parent label (``-1``: the depot), departure, load, reduced
-    cost, latency so far, whether undominated, and ng memory (``words`` 64-bit words)."""
+    """Storage for ``size`` labels: node, parent label (``-1``: the depot), worst-case and nominal
+    departure, load, reduced cost, route cost so far (the closing term excluded), whether
+    undominated, and ng memory (``words`` 64-bit words)."""
     return (
         np.empty(size, dtype=np.int32),
         np.empty(size, dtype=np.int32),
+        np.empty(size, dtype=np.float64),
         np.empty(size, dtype=np.float64),
         np.empty(size, dtype=np.float64),
         np.empty(size, dtype=np.float64),
@@ -219,7 +284,7 @@ def _new_labels(size, words):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _grow_labels(node, parent, leaves, loads, costs, lats, alive, mem, count):  # type: ignore[no-untyped-def]
+def _grow_labels(node, parent, leaves, noms, loads, costs, lats, alive, mem, count):  # type: ignore[no-untyped-def]
     """The label storage doubled, its first ``count`` labels kept."""
     size = node.shape[0] * 2
     mem2 = np.zeros((size, mem.shape[1]), dtype=np.uint64)
@@ -228,6 +293,7 @@ def _grow_labels(node, parent, leaves, loads, costs, lats, alive, mem, count):  
         _grow(node, size),
         _grow(parent, size),
         _grow(leaves, size),
+        _grow(noms, size),
         _grow(loads, size),
         _grow(costs, size),
         _grow(lats, size),
@@ -237,11 +303,12 @@ def _grow_labels(node, parent, leaves, loads, costs, lats, alive, mem, count):  
 
 
 @njit(cache=True)
-def _store_label(node, parent, leaves, loads, costs, lats, alive, mem, lab, j, k, leave, q, c, lat, new_mem):  # type: ignore[no-untyped-def]
+def _store_label(node, parent, leaves, noms, loads, costs, lats, alive, mem, lab, j, k, leave, nom, q, c, lat, new_mem):  # type: ignore[no-untyped-def]
     """Write label ``lab``: at ``j``, extending label ``k``, with its resources and memory."""
     node[lab] = j
     parent[lab] = k
     leaves[lab] = leave
+    noms[lab] = nom
     loads[lab] = q
     costs[lab] = c
     lats[lab] = lat
@@ -265,11 +332,12 @@ def _list_label(buckets, bucket_len, j, lab):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _label_state(node, leaves, loads, costs, lats, k, depot_leave):  # type: ignore[no-untyped-def]
-    """``(node, leave, load, cost, latency)`` of label ``k`` (``-1``: the empty route at the depot)."""
+def _label_state(node, leaves, noms, loads, costs, lats, k, depot_leave):  # type: ignore[no-untyped-def]
+    """``(node, leave, nominal leave, load, cost, route cost)`` of label ``k`` (``-1``: the empty
+    route at the depot)."""
     if k < 0:
-        return 0, depot_leave[0], 0.0, 0.0, 0.0
-    return node[k], leaves[k], loads[k], costs[k], lats[k]
+        return 0, depot_leave[0], depot_leave[0], 0.0, 0.0, 0.0
+    return node[k], leaves[k], noms[k], loads[k], costs[k], lats[k]
 
 
 @njit(cache=True)
@@ -305,6 +373,49 @@ def _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, 
 
 
 @njit(cache=True)
+def _dominated_weighted(  # type: ignore[no-untyped-def]
+    leaves, noms, costs, loads, mem, alive, buckets, bucket_len, j, leave, nom, c, q, new_mem, use_sets, idle, duration
+):
+    """:func:`_dominated` for a weighted objective: the nominal departure is a resource too.
+
+    ``A`` dominates ``B`` when ``leave_A ≤ leave_B``, ``load_A ≤ load_B``, ``memory_A ⊆
+    memory_B`` and ``c_A + _nominal_slack(nom_A, nom_B) ≤ c_B`` (see the module docstring).
+    """
+    dominated = False
+    write = 0
+    for p in range(bucket_len[j]):
+        b = buckets[j, p]
+        if not dominated:
+            if leaves[b] <= leave and loads[b] <= q and costs[b] + _nominal_slack(noms[b], nom, idle, duration) <= c:
+                dominated = not use_sets or _row_within(mem, b, new_mem)
+            if (
+                not dominated
+                and leave <= leaves[b]
+                and q <= loads[b]
+                and c + _nominal_slack(nom, noms[b], idle, duration) <= costs[b]
+                and (not use_sets or _within_row(new_mem, mem, b))
+            ):
+                alive[b] = False
+                continue
+        buckets[j, write] = b
+        write += 1
+    bucket_len[j] = write
+    return dominated
+
+
+@njit(cache=True, inline="always")
+def _nominal_slack(nom_a, nom_b, idle, duration):  # type: ignore[no-untyped-def]
+    """How much more than ``B`` a completion may cost ``A`` for leaving nominally at ``nom_a``, not ``nom_b``.
+
+    ``idle·(nom_b − nom_a)`` when ``A`` leaves earlier (it may wait that much more later on),
+    ``duration·(nom_a − nom_b)`` when later (it may end that much later).
+    """
+    if nom_a < nom_b:
+        return idle * (nom_b - nom_a)
+    return duration * (nom_a - nom_b)
+
+
+@njit(cache=True)
 def _row_within(rows, b, other):  # type: ignore[no-untyped-def]
     """Bit set ``rows[b]`` is a subset of ``other``."""
     for w in range(other.shape[0]):  # noqa: SIM110 -- a plain loop compiles to the early exit
@@ -333,18 +444,21 @@ def _closing_cost(c, q, thresholds, penalties):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _add_candidate(cand, cand_rc, ncand, lab, rc):  # type: ignore[no-untyped-def]
-    """Append the route ending with label ``lab`` to the candidates; returns them and their count."""
+def _add_candidate(cand, cand_rc, cand_cost, ncand, lab, rc, cost):  # type: ignore[no-untyped-def]
+    """Append the route ending with label ``lab`` (reduced cost ``rc``, column cost ``cost``) to the
+    candidates; returns them and their count."""
     if ncand >= cand.shape[0]:
         cand = _grow(cand, cand.shape[0] * 2)
         cand_rc = _grow(cand_rc, cand_rc.shape[0] * 2)
+        cand_cost = _grow(cand_cost, cand_cost.shape[0] * 2)
     cand[ncand] = lab
     cand_rc[ncand] = rc
-    return cand, cand_rc, ncand + 1
+    cand_cost[ncand] = cost
+    return cand, cand_rc, cand_cost, ncand + 1
 
 
 @njit(cache=True)
-def _best_routes(node, parent, lats, cand, cand_rc, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
+def _best_routes(node, parent, cand, cand_rc, cand_cost, max_cols, status, min_rc, count):  # type: ignore[no-untyped-def]
     """The ``max_cols`` candidates of least reduced cost, traced back through their parents."""
     order = np.argsort(cand_rc)
     m = min(max_cols, cand.shape[0])
@@ -356,13 +470,13 @@ def _best_routes(node, parent, lats, cand, cand_rc, max_cols, status, min_rc, co
         width = max(width, lengths[r])
     routes = np.zeros((m, width), dtype=np.int32)
     rcs = np.empty(m, dtype=np.float64)
-    latencies = np.empty(m, dtype=np.float64)
+    route_costs = np.empty(m, dtype=np.float64)
     for r in range(m):
         lab = cand[order[r]]
         rcs[r] = cand_rc[order[r]]
-        latencies[r] = lats[lab]
+        route_costs[r] = cand_cost[order[r]]
         _trace_route(node, parent, lab, routes[r], lengths[r])
-    return status, routes, lengths, rcs, latencies, min_rc, count
+    return status, routes, lengths, rcs, route_costs, min_rc, count
 
 
 @njit(cache=True)

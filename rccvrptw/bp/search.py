@@ -20,6 +20,7 @@ from typing import Literal
 
 import numpy as np
 
+from rccvrptw.bp.costs import plan_upper_bound
 from rccvrptw.bp.master import Master
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_COMPLETE
@@ -110,6 +111,12 @@ class BranchAndPrice:
         self.deadline = deadline
         self.table = table
         self.master = Master(data, params)
+        if data.latency_only:
+            # every plan costs at most Σ u_i (each start within its window, up to the tolerance)
+            slack = (data.num_customers + 1) * TOLERANCE
+            self.plan_bound = float(np.sum(data.due[1:])) + slack
+        else:
+            self.plan_bound = plan_upper_bound(data)
         self.incumbent: Solution | None = None
         self.incumbent_cost = math.inf
         self.lower = -math.inf
@@ -158,9 +165,7 @@ class BranchAndPrice:
     def prunes(self, bound: float) -> bool:
         """True when a node of this bound cannot improve the incumbent beyond the gap."""
         if not math.isfinite(self.incumbent_cost):
-            # every plan costs at most Σ u_i (each start within its window, up to the tolerance)
-            slack = (self.data.num_customers + 1) * TOLERANCE
-            return bound > float(np.sum(self.data.due[1:])) + slack
+            return bound > self.plan_bound
         return bound >= self.incumbent_cost - max(self.params.gap * abs(self.incumbent_cost), ABSOLUTE_GAP)
 
     # ------------------------------------------------------------------ column generation
@@ -179,14 +184,14 @@ class BranchAndPrice:
                 log.warning("bp: restricted master LP not solved to optimality (%s)", m.h.getModelStatus())
                 return _NodeOutcome(bound, False)
             quick = m.price(duals, allowed, False, self.deadline)
-            if quick.routes and m.add_routes(quick.routes, quick.latencies):
+            if quick.routes and m.add_routes(quick.routes, quick.costs):
                 continue
             exact = m.price(duals, allowed, True, self.deadline)
             if exact.status == STATUS_COMPLETE:
                 bound = max(bound, value + k_node * min(0.0, exact.min_reduced_cost))
                 if self.prunes(bound):
                     return _NodeOutcome(bound, False)
-            if exact.routes and m.add_routes(exact.routes, exact.latencies):
+            if exact.routes and m.add_routes(exact.routes, exact.costs):
                 continue
             n = m.n
             art = float(np.sum(primal[:n]))

@@ -11,7 +11,7 @@ from rccvrptw.bp.search import BranchAndPrice
 from rccvrptw.compiled import announce_compile
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate, verified
-from rccvrptw.methods import Context, latency_only
+from rccvrptw.methods import Context
 from rccvrptw.problem import ProblemData
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
@@ -22,9 +22,16 @@ __all__ = ["run_bp", "solve_bp", "supports_bp"]
 
 
 def supports_bp(data: ProblemData) -> str | None:
-    """``None`` when branch-and-price applies to ``data``, else why not (a budget set, another objective)."""
-    if (reason := latency_only("bp", data)) is not None:
-        return reason
+    """``None`` when branch-and-price applies to ``data``, else why not (a budget set, delayed departures).
+
+    Every weighted objective with departures at 0 is priced exactly (:mod:`rccvrptw.bp.costs`).
+    """
+    if data.objective.delayed_departure:
+        return (
+            "method 'bp' (branch-and-price) prices routes that leave the depot at time 0, not delayed "
+            "departures (objective.delayed_departure=True): a route's best departure is not a resource of "
+            "its labelling; use method='enumerate' (tiny instances), or drop the delayed departure"
+        )
     if isinstance(data.uncertainty, Budget) and not data.is_nominal:
         return (
             f"method 'bp' (branch-and-price) supports nominal and box uncertainty, not the budget set "
@@ -147,7 +154,8 @@ def solve_bp(
     Parameters
     ----------
     data
-        The instance: nominal or box uncertainty, any fleet, with or without ``return_to_depot``.
+        The instance: nominal or box uncertainty, any fleet, with or without ``return_to_depot``,
+        any objective whose routes leave the depot at 0 (weights, customer priorities).
     params
         Branch-and-price options (default :class:`~rccvrptw.bp.BpParams`).
     time_limit
@@ -158,7 +166,8 @@ def solve_bp(
     Raises
     ------
     InputError
-        For a budget of uncertainty (use ``method="milp"``) or an invalid time limit.
+        For a budget of uncertainty (use ``method="milp"``), delayed departures
+        (``objective.delayed_departure``) or an invalid time limit.
 
     References
     ----------

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from rccvrptw import InputError, ProblemData
 from rccvrptw.bp import METHOD, BpInfo, BpParams, solve_bp
+from rccvrptw.bp.costs import route_costs
 from rccvrptw.bp.pricing import STATUS_COMPLETE, STATUS_LABEL_LIMIT, ng_neighbourhoods, price_routes
 from rccvrptw.construct import construct
 from rccvrptw.enumeration import solve_enumerate
@@ -114,7 +115,8 @@ def _price(data: ProblemData, seed: int, exact: bool = True, max_labels: int = 1
     np.fill_diagonal(allowed, False)
     tab = tables(data, "worst")
     ng = ng_neighbourhoods(tab.deviated, n)
-    out = price_routes(tab, cap, pi, thresholds, penalties, allowed, ng, exact, 50, max_labels, math.inf)
+    costs = route_costs(data)
+    out = price_routes(tab, costs, cap, pi, thresholds, penalties, allowed, ng, exact, 50, max_labels, math.inf)
     return out, (pi, thresholds, penalties)
 
 
