@@ -246,12 +246,22 @@ class Master:
         return self.base_allowed & ~forbidden
 
     def solve_lp(self) -> tuple[bool, float, np.ndarray, np.ndarray]:
-        """Solve the restricted master; returns (ok, value, primal values, row duals)."""
+        """Solve the restricted master; returns (ok, value, primal values, row duals).
+
+        When HiGHS ends without optimality from the previous basis (status ``kUnknown`` was
+        seen on rc_202.1 with idle time weighed in, after hundreds of nodes), the LP is solved
+        once more from scratch before the node is given up.
+        """
         t0 = time.perf_counter()
         self.h.run()
+        status = self.h.getModelStatus()
+        if status != self.highspy.HighsModelStatus.kOptimal:
+            log.debug("bp: master LP status %s; solving it again from scratch", status)
+            self.h.clearSolver()
+            self.h.run()
+            status = self.h.getModelStatus()
         self.lp_time += time.perf_counter() - t0
         self.lp_solves += 1
-        status = self.h.getModelStatus()
         if status != self.highspy.HighsModelStatus.kOptimal:
             return False, math.inf, np.zeros(0), np.zeros(0)
         sol = self.h.getSolution()
