@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import TOLERANCE, Tables, leg, route_latency
 
-__all__ = ["RouteCosts", "plan_upper_bound", "route_cost", "route_costs"]
+__all__ = ["RouteCosts", "closing_cost", "plan_upper_bound", "route_cost", "route_costs"]
 
 FloatArray = NDArray[np.float64]
 
