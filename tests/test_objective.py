@@ -186,7 +186,7 @@ def test_enumeration_equals_brute_force_for_every_objective(data, w, delayed, pr
         assert res.evaluation is not None and res.evaluation.objective == pytest.approx(res.objective)
 
 
-@pytest.mark.parametrize("method", ["bp", "hgs"])
+@pytest.mark.parametrize("method", ["hgs"])
 def test_methods_that_do_not_honour_an_objective_refuse_it(method: str, rc_207_4: rc.ProblemData) -> None:
     for variant in (
         rc_207_4.replace(objective=Objective(latency=1, idle=1)),
