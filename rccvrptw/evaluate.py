@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
+from rccvrptw.objective import TERMS
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import IMPROVEMENT, TOLERANCE, departure_breakpoints, schedule_route, tables, within
 
@@ -173,12 +174,10 @@ class Evaluation:
     @property
     def terms(self) -> dict[str, float]:
         """Every objective term of the plan, whatever the weights (sums of the routes' :attr:`RouteSchedule.terms`)."""
+        per_route = [r.terms for r in self.routes]
+        out = {name: float(sum(t[name] for t in per_route)) for name in TERMS}
         if self.data.latency_only:  # the seed's objective, summed exactly as ``total_latency``
-            out = {"latency": self.total_latency}
-        else:
-            out = {"latency": float(sum(r.weighted_latency for r in self.routes))}
-        for name in ("idle", "distance", "duration"):
-            out[name] = float(sum(r.terms[name] for r in self.routes))
+            out["latency"] = self.total_latency
         return out
 
     @property
