@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
-from rccvrptw.evaluate import Solution, route_objective, verified
+from rccvrptw.evaluate import Solution, evaluate_route, route_objective, verified
 from rccvrptw.methods import Context, Method
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
@@ -28,22 +28,17 @@ __all__ = ["MAX_ENUMERATION_CUSTOMERS", "METHOD", "EnumerateParams", "best_singl
 MAX_ENUMERATION_CUSTOMERS = 9
 
 
-def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[list[float], list[tuple[int, ...]]]:
-    """Cheapest feasible route for every subset of customers (bit ``i-1`` = customer ``i``).
+def _visit_routes(data: ProblemData, visit: Callable[[int, list[int], float], None], deadline: float) -> None:
+    """Call ``visit(mask, path, latency)`` for every feasible route (``latency``: its worst-case starts summed).
 
-    Returns ``(cost, sequence)`` lists indexed by subset mask; ``inf`` where no feasible
-    ordering exists (or the subset's demand exceeds the largest capacity).
+    A depth-first search over customer sequences within the largest capacity; a prefix that
+    misses a window is cut, since every extension of it is late too.
     """
     n = data.num_customers
     tab = tables(data, "worst")
     due = data.due.tolist()
     dem = data.demand.tolist()
     max_cap = float(data.capacity.max())
-    # the seed's objective is summed along the search; any other is the evaluator's, per route
-    weighted = not data.latency_only
-    cost = [math.inf] * (1 << n)
-    seq: list[tuple[int, ...]] = [()] * (1 << n)
-    cost[0] = 0.0
     counter = [0]
 
     def dfs(prev: int, mask: int, leave: list[float], latency: float, load: float, path: list[int]) -> None:
@@ -58,21 +53,38 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
             if not within(new_load, max_cap):
                 continue
             _, start, new_leave, _late = extend(tab, leave, prev, v)
-            # A late prefix stays late in every extension: cut it.
             if not within(start[-1], due[v]):
                 continue
             new_lat = latency + start[-1]
-            new_mask = mask | bit
             path.append(v)
-            ok = return_lateness(tab, new_leave, v)[1] <= TOLERANCE
-            value = route_objective(data, path) if ok and weighted else new_lat
-            if ok and value < cost[new_mask]:
-                cost[new_mask] = value
-                seq[new_mask] = tuple(path)
-            dfs(v, new_mask, new_leave, new_lat, new_load, path)
+            if return_lateness(tab, new_leave, v)[1] <= TOLERANCE:
+                visit(mask | bit, path, new_lat)
+            dfs(v, mask | bit, new_leave, new_lat, new_load, path)
             path.pop()
 
     dfs(0, 0, depart(tab), 0.0, 0.0, [])
+
+
+def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[list[float], list[tuple[int, ...]]]:
+    """Cheapest feasible route for every subset of customers (bit ``i-1`` = customer ``i``).
+
+    Returns ``(cost, sequence)`` lists indexed by subset mask; ``inf`` where no feasible
+    ordering exists (or the subset's demand exceeds the largest capacity).
+    """
+    n = data.num_customers
+    # the seed's objective is summed along the search; any other is the evaluator's, per route
+    weighted = not data.latency_only
+    cost = [math.inf] * (1 << n)
+    seq: list[tuple[int, ...]] = [()] * (1 << n)
+    cost[0] = 0.0
+
+    def keep(mask: int, path: list[int], latency: float) -> None:
+        value = route_objective(data, path) if weighted else latency
+        if value < cost[mask]:
+            cost[mask] = value
+            seq[mask] = tuple(path)
+
+    _visit_routes(data, keep, deadline)
     return cost, seq
 
 
@@ -121,6 +133,74 @@ def _combine(data: ProblemData, cost: list[float], deadline: float) -> tuple[flo
     return f[full], subsets
 
 
+#: A partial plan under term limits: its cost, its limited terms and its routes.
+_Label = tuple[float, tuple[float, ...], tuple[tuple[int, ...], ...]]
+
+
+def _insert(labels: list[_Label], label: _Label) -> None:
+    """Add ``label`` to the non-dominated ``labels`` (lower cost and lower limited terms are better)."""
+    cost, vec, _ = label
+    for c, v, _ in labels:
+        if c <= cost and all(a <= b for a, b in zip(v, vec)):
+            return
+    labels[:] = [x for x in labels if not (cost <= x[0] and all(a <= b for a, b in zip(vec, x[1])))]
+    labels.append(label)
+
+
+def _limited_routes(data: ProblemData, deadline: float) -> list[list[_Label]]:
+    """Per subset mask, every route of it not dominated in (cost, limited terms)."""
+    names = list(data.objective.limits)
+    labels: list[list[_Label]] = [[] for _ in range(1 << data.num_customers)]
+
+    def keep(mask: int, path: list[int], latency: float) -> None:
+        terms = evaluate_route(data, path).terms
+        _insert(labels[mask], (data.objective.combine(terms), tuple(terms[k] for k in names), (tuple(path),)))
+
+    _visit_routes(data, keep, deadline)
+    return labels
+
+
+def _combine_limited(data: ProblemData, deadline: float) -> tuple[float, list[tuple[int, ...]]]:
+    """The cheapest plan whose terms meet ``data.objective.limits``: :func:`_combine` over label sets.
+
+    Under a limit the cheapest route of a subset may not be the one to use (a dearer one may
+    have less of the limited term), so each subset keeps its non-dominated routes and each
+    partial plan its non-dominated labels; a label over a limit is dropped at once (every
+    term is non-negative, so it only grows).
+    """
+    n = data.num_customers
+    full = (1 << n) - 1
+    routes = _limited_routes(data, deadline)
+    over_limits = data.objective.within_limits
+    names = list(data.objective.limits)
+    demand = data.demand.tolist()
+    load = [0.0] * (1 << n)
+    for mask in range(1, 1 << n):
+        low = mask & -mask
+        load[mask] = load[mask ^ low] + demand[low.bit_length()]
+    f: list[list[_Label]] = [[] for _ in range(1 << n)]
+    f[0] = [(0.0, tuple(0.0 for _ in names), ())]
+    for cap in sorted(data.capacity.tolist()):
+        g = [list(labels) for labels in f]
+        for s in range(1, full + 1):
+            if time.perf_counter() > deadline:
+                raise TimeoutError
+            t = s
+            while t:
+                if routes[t] and within(load[t], cap):
+                    for cost, vec, plan in f[s ^ t]:
+                        for c, v, r in routes[t]:
+                            total = tuple(a + b for a, b in zip(vec, v))
+                            if not over_limits(dict(zip(names, total))):
+                                _insert(g[s], (cost + c, total, plan + r))
+                t = (t - 1) & s
+        f = g
+    if not f[full]:
+        return math.inf, []
+    cost, _, plan = min(f[full], key=lambda label: label[0])
+    return cost, list(plan)
+
+
 def solve_enumerate(
     data: ProblemData,
     *,
@@ -153,8 +233,12 @@ def solve_enumerate(
     t0 = time.perf_counter()
     deadline = math.inf if time_limit is None else t0 + time_limit
     try:
-        cost, seq = best_single_routes(data, deadline)
-        total, subsets = _combine(data, cost, deadline)
+        if data.objective.limits:
+            total, routes = _combine_limited(data, deadline)
+        else:
+            cost, seq = best_single_routes(data, deadline)
+            total, subsets = _combine(data, cost, deadline)
+            routes = [seq[t] for t in subsets]
     except TimeoutError:
         return Result(
             data=data,
@@ -170,9 +254,10 @@ def solve_enumerate(
             status="infeasible",
             method="enumerate",
             runtime_s=runtime,
-            message="no assignment of customers to vehicles meets every window and capacity",
+            message="no assignment of customers to vehicles meets every window and capacity"
+            + (" and the limits of the objective" if data.objective.limits else ""),
         )
-    solution = Solution([seq[t] for t in subsets])
+    solution = Solution(routes)
     ev = verified(data, solution, total, "enumeration")
     if progress:
         progress(f"enumerated {n} customers in {runtime:.2f} s")

@@ -418,6 +418,9 @@ def evaluate(data: ProblemData, solution: Solution | Iterable[Iterable[int]]) ->
     if missing:
         shown = ", ".join(str(c) for c in missing[:10]) + (" ..." if len(missing) > 10 else "")
         reasons.append(f"{len(missing)} customer(s) not visited: {shown}")
+    if data.objective.limits:
+        per_route = [sched.terms for sched in schedules]
+        reasons += data.objective.within_limits({name: sum(t[name] for t in per_route) for name in TERMS})
 
     size = data.num_customers + 1
     start = np.full(size, np.nan)

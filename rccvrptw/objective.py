@@ -18,20 +18,30 @@ Four terms, all computed by the evaluator for every plan whatever the weights
 ``delayed_departure`` lets every route leave the depot later than time 0 when that lowers
 its weighted cost (idle time traded against latency); the best departure of a fixed sequence
 is computed exactly. It is off by default, so that the default problem is the seed paper's.
+
+``limits`` bound terms from above (``{"idle": 120}``: the plan's total idle time at most 120):
+constraints, not costs, as the ε-constraint method of :mod:`rccvrptw.pareto` needs. A plan over
+a limit is infeasible, and the evaluator says by how much.
 """
 
 from __future__ import annotations
 
 import math
+import types
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field
+from typing import Any
 
 from rccvrptw.errors import InputError
 
-__all__ = ["TERMS", "Objective"]
+__all__ = ["LIMIT_RTOL", "TERMS", "Objective", "parse_terms"]
 
 #: The terms of the objective, in the order they are reported.
 TERMS = ("latency", "idle", "distance", "duration")
+
+#: Relative tolerance of a term limit: a plan meets ``limit`` when its term is at most
+#: ``limit + LIMIT_RTOL · max(1, |limit|)`` (LP and MIP solvers meet rows to about 1e-9).
+LIMIT_RTOL = 1e-7
 
 
 @dataclass(frozen=True)
@@ -40,7 +50,9 @@ class Objective:
 
     ``Objective()`` is the seed paper's: latency alone, every route leaving at time 0. The
     latency weight defaults to 1 here, so ``Objective(idle=0.5)`` adds idle time to latency;
-    :meth:`parse` gives 0 to every term it is not told about.
+    :meth:`parse` gives 0 to every term it is not told about. ``limits`` maps terms to upper
+    bounds on the plan's total (``Objective(limits={"idle": 120})``); limits cannot be combined
+    with delayed departures (the best departure of each route would then depend on the others).
     """
 
     latency: float = 1.0
@@ -48,6 +60,7 @@ class Objective:
     distance: float = 0.0
     duration: float = 0.0
     delayed_departure: bool = False
+    limits: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name in TERMS:
@@ -61,30 +74,45 @@ class Objective:
             raise InputError("objective: at least one term needs a positive weight")
         if not isinstance(self.delayed_departure, bool):
             raise InputError(f"objective: delayed_departure must be True or False, got {self.delayed_departure!r}")
+        object.__setattr__(self, "limits", types.MappingProxyType(_checked_limits(self.limits)))
+        if self.limits and self.delayed_departure:
+            raise InputError("objective: term limits cannot be combined with delayed departures")
+
+    def __hash__(self) -> int:
+        return hash((*self.weights.values(), self.delayed_departure, *self.limits.items()))
 
     @classmethod
-    def parse(cls, text: str, *, delayed_departure: bool = False) -> Objective:
-        """``"latency=1,idle=0.5"`` (any subset of :data:`TERMS`; those not named weigh 0)."""
-        weights: dict[str, float] = {}
-        for item in text.split(","):
-            name, sep, value = item.strip().partition("=")
-            name = name.strip()
-            if not sep or not name:
-                raise InputError(f"objective {text!r}: expected term=weight items such as 'latency=1,idle=0.5'")
-            if name not in TERMS:
-                raise InputError(f"objective {text!r}: unknown term {name!r}; known: {', '.join(TERMS)}")
-            if name in weights:
-                raise InputError(f"objective {text!r}: term {name!r} given twice")
-            try:
-                weights[name] = float(value)
-            except ValueError:
-                raise InputError(f"objective {text!r}: weight of {name!r} is not a number: {value.strip()!r}") from None
-        return cls(**{name: weights.get(name, 0.0) for name in TERMS}, delayed_departure=delayed_departure)
+    def parse(cls, text: str, *, delayed_departure: bool = False, limits: str | None = None) -> Objective:
+        """``"latency=1,idle=0.5"`` (any subset of :data:`TERMS`; those not named weigh 0).
+
+        ``limits`` is written the same way: ``"idle=120"`` bounds the plan's idle time by 120.
+        """
+        weights = parse_terms(text, "objective")
+        bounds = {} if limits is None else parse_terms(limits, "limits")
+        return cls(
+            **{name: weights.get(name, 0.0) for name in TERMS}, delayed_departure=delayed_departure, limits=bounds
+        )
 
     @property
     def is_latency(self) -> bool:
         """Whether this is the default objective (latency alone, weight 1, departures at 0)."""
         return self == Objective()
+
+    def limit(self, name: str) -> float:
+        """The upper bound on term ``name`` (``inf`` when it has none)."""
+        return float(self.limits.get(name, math.inf))
+
+    def within_limits(self, terms: Mapping[str, float]) -> list[str]:
+        """What of ``terms`` breaks a limit, one sentence each (empty when every limit is met)."""
+        return [
+            f"{name} {terms[name]:g} exceeds its limit {bound:g}"
+            for name, bound in self.limits.items()
+            if terms[name] > bound + LIMIT_RTOL * max(1.0, abs(bound))
+        ]
+
+    def limited(self, **limits: float) -> Objective:
+        """This objective with ``limits`` set (replacing any limit of the same terms)."""
+        return Objective(**{**self.to_dict(), "limits": {**self.limits, **limits}})
 
     @property
     def weights(self) -> dict[str, float]:
@@ -98,8 +126,44 @@ class Objective:
     def describe(self) -> str:
         """``latency=1,idle=0.5`` (positive weights only), plus ``, delayed departure``."""
         text = ",".join(f"{name}={w:g}" for name, w in self.weights.items() if w > 0)
+        text += "".join(f", {name} <= {bound:g}" for name, bound in self.limits.items())
         return text + (", delayed departure" if self.delayed_departure else "")
 
-    def to_dict(self) -> dict[str, float | bool]:
-        """A JSON-ready dictionary of every field."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dictionary of every field (``limits`` only when there are some)."""
+        out: dict[str, Any] = {**self.weights, "delayed_departure": self.delayed_departure}
+        if self.limits:
+            out["limits"] = dict(self.limits)
+        return out
+
+
+def parse_terms(text: str, what: str = "objective") -> dict[str, float]:
+    """``"latency=1,idle=0.5"`` as ``{"latency": 1.0, "idle": 0.5}`` (known terms, each once, numbers)."""
+    values: dict[str, float] = {}
+    for item in text.split(","):
+        name, sep, value = item.strip().partition("=")
+        name = name.strip()
+        if not sep or not name:
+            example = "'idle=120'" if what == "limits" else "'latency=1,idle=0.5'"
+            raise InputError(f"{what} {text!r}: expected term=value items such as {example}")
+        if name not in TERMS:
+            raise InputError(f"{what} {text!r}: unknown term {name!r}; known: {', '.join(TERMS)}")
+        if name in values:
+            raise InputError(f"{what} {text!r}: term {name!r} given twice")
+        try:
+            values[name] = float(value)
+        except ValueError:
+            raise InputError(f"{what} {text!r}: value of {name!r} is not a number: {value.strip()!r}") from None
+    return values
+
+
+def _checked_limits(limits: object) -> dict[str, float]:
+    """``limits`` as a dict in :data:`TERMS` order, each a known term with a finite bound >= 0."""
+    if not isinstance(limits, Mapping):
+        raise InputError(f"objective: limits must map terms to upper bounds, got {limits!r}")
+    for name, bound in limits.items():
+        if name not in TERMS:
+            raise InputError(f"objective: limit on unknown term {name!r}; known: {', '.join(TERMS)}")
+        if isinstance(bound, bool) or not isinstance(bound, int | float) or not math.isfinite(bound) or bound < 0:
+            raise InputError(f"objective: limit of {name!r} must be a finite number >= 0, got {bound!r}")
+    return {name: float(limits[name]) for name in TERMS if name in limits}

@@ -42,7 +42,7 @@ def test_default_is_the_seed_objective() -> None:
         ("latency=0", "at least one term"),
         ("speed=1", "unknown term 'speed'"),
         ("latency=1,latency=2", "given twice"),
-        ("latency", "term=weight"),
+        ("latency", "term=value"),
         ("latency=fast", "not a number"),
     ],
 )
@@ -184,6 +184,82 @@ def test_enumeration_equals_brute_force_for_every_objective(data, w, delayed, pr
     else:
         assert res.status == "optimal" and res.objective == pytest.approx(best, rel=1e-9, abs=1e-9)
         assert res.evaluation is not None and res.evaluation.objective == pytest.approx(res.objective)
+
+
+def binding_limit(data: rc.ProblemData, term: str, quantile: float) -> rc.ProblemData | None:
+    """``data`` with a limit on ``term`` between its least value and its value at the optimum
+    (enumeration, the oracle pinned to brute force below), or ``None`` when no plan exists."""
+    best = rc.solve(data, "enumerate")
+    if best.evaluation is None:
+        return None
+    alone = Objective(**{t: float(t == term) for t in TERMS})
+    low = rc.solve(data.replace(objective=alone), "enumerate").objective
+    assert low is not None
+    high = best.evaluation.terms[term]
+    return data.replace(objective=data.objective.limited(**{term: low + quantile * (high - low)}))
+
+
+def _feasible_terms(data: rc.ProblemData) -> list[tuple[float, dict[str, float]]]:
+    """(objective, terms) of every feasible plan, by brute force."""
+    out = []
+    for plan in _all_plans(data.num_customers, data.num_vehicles):
+        ev = rc.evaluate(data, plan)
+        if ev.feasible:
+            out.append((ev.objective, ev.terms))
+    return out
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    instances(max_customers=4, uncertainty=("nominal", "box", "budget"), return_to_depot=None),
+    weights,
+    st.sampled_from(TERMS),
+    st.floats(0.0, 1.0),
+)
+def test_enumeration_meets_term_limits_as_brute_force(data, w, limited, quantile) -> None:
+    """The cheapest plan whose ``limited`` term is at most a limit drawn among the plans' own values."""
+    plans = _feasible_terms(data.replace(objective=Objective(**w)))
+    if not plans:
+        return
+    values = sorted(t[limited] for _, t in plans)
+    bound = values[int(quantile * (len(values) - 1))]
+    data = data.replace(objective=Objective(**w, limits={limited: bound}))
+    best = min(obj for obj, t in plans if t[limited] <= bound + 1e-7 * max(1.0, bound))
+    res = rc.solve(data, "enumerate")
+    assert res.status == "optimal" and res.objective == pytest.approx(best, rel=1e-9, abs=1e-9)
+    assert res.evaluation is not None and res.evaluation.terms[limited] <= bound + 1e-7 * max(1.0, bound)
+
+
+def test_a_limit_no_plan_meets_is_infeasible_with_the_reason(rc_207_4: rc.ProblemData) -> None:
+    small = rc_207_4.replace(objective=Objective(limits={"distance": 1.0}))
+    plan = rc.solve(rc_207_4, "bp").solution
+    ev = rc.evaluate(small, plan)
+    assert not ev.feasible and any("distance" in r and "exceeds its limit 1" in r for r in ev.reasons)
+
+
+@pytest.mark.parametrize(
+    ("limits", "match"),
+    [
+        ({"speed": 1.0}, "unknown term 'speed'"),
+        ({"idle": -1.0}, "finite number >= 0"),
+        ({"idle": math.nan}, "finite number >= 0"),
+        ([("idle", 1.0)], "must map terms"),
+    ],
+)
+def test_bad_limits_are_errors(limits, match: str) -> None:
+    with pytest.raises(rc.InputError, match=match):
+        Objective(limits=limits)
+    with pytest.raises(rc.InputError, match="delayed departures"):
+        Objective(limits={"idle": 1.0}, delayed_departure=True)
+
+
+def test_limits_parse_and_round_trip() -> None:
+    obj = Objective.parse("latency=1", limits="idle=120,distance=300")
+    assert dict(obj.limits) == {"idle": 120.0, "distance": 300.0} and obj.limit("duration") == math.inf
+    assert Objective(**obj.to_dict()) == obj and hash(Objective(**obj.to_dict())) == hash(obj)
+    assert obj.describe() == "latency=1, idle <= 120, distance <= 300"
+    assert obj.limited(idle=50).limits == {"idle": 50.0, "distance": 300.0}
+    assert not obj.is_latency
 
 
 @pytest.mark.parametrize("method", ["hgs"])

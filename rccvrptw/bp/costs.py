@@ -32,10 +32,11 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from rccvrptw.objective import TERMS
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import TOLERANCE, Tables, leg, route_latency
 
-__all__ = ["RouteCosts", "closing_cost", "plan_upper_bound", "route_cost", "route_costs"]
+__all__ = ["RouteCosts", "closing_cost", "plan_upper_bound", "route_cost", "route_costs", "term_costs", "with_prices"]
 
 FloatArray = NDArray[np.float64]
 
@@ -67,19 +68,53 @@ class RouteCosts(NamedTuple):
 def route_costs(data: ProblemData) -> RouteCosts:
     """The :class:`RouteCosts` of ``data``'s objective and priorities (delays of departure excluded)."""
     obj = data.objective
-
-    def frozen(a: FloatArray) -> FloatArray:
-        out = np.ascontiguousarray(a, dtype=np.float64)
-        out.setflags(write=False)
-        return out
-
     return RouteCosts(
         weighted=not data.latency_only,
-        latency=frozen(obj.latency * np.asarray(data.priority, dtype=np.float64)),
+        latency=_frozen(obj.latency * np.asarray(data.priority, dtype=np.float64)),
         idle=float(obj.idle),
         distance=float(obj.distance),
         duration=float(obj.duration),
-        nominal=frozen(data.travel_time),
+        nominal=_frozen(data.travel_time),
+    )
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    out = np.ascontiguousarray(a, dtype=np.float64)
+    out.setflags(write=False)
+    return out
+
+
+def term_costs(data: ProblemData, name: str) -> RouteCosts:
+    """The :class:`RouteCosts` of term ``name`` alone at weight 1: a route's value of that term.
+
+    The coefficients of a term limit's row in the master (:attr:`Objective.limits`).
+    """
+    unit = {term: float(term == name) for term in TERMS}
+    costs = route_costs(data)
+    return costs._replace(
+        weighted=True,
+        latency=_frozen(unit["latency"] * np.asarray(data.priority, dtype=np.float64)),
+        idle=unit["idle"],
+        distance=unit["distance"],
+        duration=unit["duration"],
+    )
+
+
+def with_prices(costs: RouteCosts, data: ProblemData, prices: dict[str, float]) -> RouteCosts:
+    """``costs`` with ``prices[term] ≥ 0`` added to each term's weight (the weighted labelling).
+
+    A term limit's row ``Σ_r term_r λ_r ≤ limit`` has a dual ``μ ≤ 0``, so a route's reduced
+    cost carries ``−μ · term_r``: the labelling prices the term at its weight plus ``−μ``.
+    """
+    latency = costs.latency
+    if prices.get("latency", 0.0) > 0:
+        latency = _frozen(latency + prices["latency"] * np.asarray(data.priority, dtype=np.float64))
+    return costs._replace(
+        weighted=True,
+        latency=latency,
+        idle=costs.idle + prices.get("idle", 0.0),
+        distance=costs.distance + prices.get("distance", 0.0),
+        duration=costs.duration + prices.get("duration", 0.0),
     )
 
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from rccvrptw.arcs import eliminate_arcs
-from rccvrptw.bp.costs import plan_upper_bound, route_cost, route_costs
+from rccvrptw.bp.costs import plan_upper_bound, route_cost, route_costs, term_costs, with_prices
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_LABEL_LIMIT, ng_neighbourhoods, price_routes
 from rccvrptw.highs import match_highs_threads
@@ -86,7 +86,14 @@ class Master:
         # thresholds[t]: a route needs a vehicle of capacity >= caps[t] when load > thresholds[t]
         self.thresholds = np.array([*self.caps[1:], -1.0], dtype=np.float64)
         self.K = data.num_vehicles
-        self.num_rows = n + len(self.caps)
+        #: Term limits (:attr:`Objective.limits`): one row ``Σ_r term_r λ_r ≤ limit`` each, after the fleet rows.
+        self.limits = dict(data.objective.limits)
+        self.limit_costs = [term_costs(data, name) for name in self.limits]
+        self.num_rows = n + len(self.caps) + len(self.limits)
+        #: Artificial columns, first in the master: one per customer row, and under term limits
+        #: one in the route count row (a node's least route count may need more of a limited
+        #: term than allowed; the artificial keeps every restricted master feasible).
+        self.artificials = n + (1 if self.limits else 0)
         self.count_row = n + len(self.caps) - 1
         self.base_allowed = self._base_arcs()
         self.ng_size = min(params.ng_size or n, n)
@@ -124,7 +131,7 @@ class Master:
         return allowed
 
     def _empty_master(self, threads: int | None) -> Any:
-        """The master with its rows and one artificial column per customer row."""
+        """The master with its rows and its artificial columns (:attr:`artificials`)."""
         inf = self.highspy.kHighsInf
         n = self.n
         h = new_highs(threads)
@@ -133,13 +140,16 @@ class Master:
         h.addRows(self.num_rows, lower, upper, 0, empty_i, empty_i, np.array([], dtype=np.float64))
         idx = np.arange(n, dtype=np.int32)
         h.addCols(n, np.full(n, self.art_cost), np.zeros(n), np.full(n, inf), n, idx, idx, np.ones(n))
+        if self.artificials > n:
+            start, row = np.zeros(1, dtype=np.int32), np.array([self.count_row], dtype=np.int32)
+            h.addCols(1, np.array([self.art_cost]), np.zeros(1), np.full(1, inf), 1, start, row, np.ones(1))
         return h
 
     def row_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds of the customer rows (``= 1``) and the fleet rows (``≤ M_t``)."""
+        """Bounds of the customer rows (``= 1``), the fleet rows (``≤ M_t``) and the term limits."""
         inf = self.highspy.kHighsInf
-        lower = np.array([1.0] * self.n + [-inf] * len(self.caps))
-        upper = np.array([1.0] * self.n + [float(m) for m in self.fleet_rhs])
+        lower = np.array([1.0] * self.n + [-inf] * (len(self.caps) + len(self.limits)))
+        upper = np.array([1.0] * self.n + [float(m) for m in self.fleet_rhs] + list(self.limits.values()))
         return lower, upper
 
     def route_cost(self, route: tuple[int, ...]) -> float | None:
@@ -153,7 +163,7 @@ class Master:
         return [t for t, thr in enumerate(self.thresholds) if load > thr + TOLERANCE]
 
     def column(self, route: tuple[int, ...]) -> tuple[list[int], list[float]]:
-        """Row indices and coefficients of ``route``'s column (visits per customer, fleet rows)."""
+        """Row indices and coefficients of ``route``'s column (visits per customer, fleet rows, term limits)."""
         counts: dict[int, int] = {}
         for v in route:
             counts[v] = counts.get(v, 0) + 1
@@ -162,6 +172,12 @@ class Master:
         for t in self.fleet_coefficients(route):
             index.append(self.n + t)
             value.append(1.0)
+        first = self.n + len(self.caps)
+        for row, costs in enumerate(self.limit_costs):
+            term = route_cost(self.tab, costs, route)
+            if term != 0.0:
+                index.append(first + row)
+                value.append(term)
         return index, value
 
     # ------------------------------------------------------------------ columns
@@ -239,7 +255,7 @@ class Master:
         if ncols:
             ok = self.column_allowed(forbidden)
             inf = self.highspy.kHighsInf
-            idx = np.arange(self.n, self.n + ncols, dtype=np.int32)
+            idx = np.arange(self.artificials, self.artificials + ncols, dtype=np.int32)
             self.h.changeColsBounds(ncols, idx, np.zeros(ncols), np.where(ok, inf, 0.0))
         lo = -self.highspy.kHighsInf if count_lo <= 0 else float(count_lo)
         self.h.changeRowBounds(self.count_row, lo, float(min(count_hi, self.fleet_rhs[-1])))
@@ -292,10 +308,15 @@ class Master:
         penalties = -np.asarray(duals[n : n + len(self.caps)], dtype=np.float64)
         # duals of the capacity rows are <= 0; clip round-off so the load dominance holds
         penalties[:-1] = np.maximum(penalties[:-1], 0.0)
+        costs = self.route_costs
+        if self.limits:  # duals of the limit rows are <= 0: each prices its term at -dual
+            first = n + len(self.caps)
+            prices = {name: max(0.0, -float(duals[first + k])) for k, name in enumerate(self.limits)}
+            costs = with_prices(costs, self.data, prices)
         t0 = time.perf_counter()
-        status, routes, lengths, rcs, costs, min_rc, labels = price_routes(
+        status, routes, lengths, rcs, priced, min_rc, labels = price_routes(
             self.tab,
-            self.route_costs,
+            costs,
             float(self.capacity),
             pi,
             self.thresholds,
@@ -313,7 +334,11 @@ class Master:
         self.label_limit_hits += int(status == STATUS_LABEL_LIMIT)
         keep = [r for r in range(routes.shape[0]) if rcs[r] < -REDUCED_COST_TOL]
         out = [tuple(int(v) for v in routes[r, : lengths[r]]) for r in keep]
-        return Pricing(int(status), out, [float(costs[r]) for r in keep], float(min_rc))
+        if self.limits:  # the labelling's costs include the limits' prices: a column's cost does not
+            column_costs = [route_cost(self.tab, self.route_costs, route) for route in out]
+        else:
+            column_costs = [float(priced[r]) for r in keep]
+        return Pricing(int(status), out, column_costs, float(min_rc))
 
     def solve_as_mip(self, seconds: float, gap: float) -> list[tuple[int, ...]] | None:
         """The master as a MIP over the elementary columns generated (no branching decisions).

@@ -193,7 +193,7 @@ class BranchAndPrice:
                     return _NodeOutcome(bound, False)
             if exact.routes and m.add_routes(exact.routes, exact.costs):
                 continue
-            n = m.n
+            n = m.artificials
             art = float(np.sum(primal[:n]))
             if exact.status != STATUS_COMPLETE:
                 if time.perf_counter() >= self.deadline:

@@ -65,6 +65,11 @@ def register(sub: Any) -> None:
         help="let routes leave the depot later than 0 when that lowers the objective",
     )
     goal.add_argument(
+        "--limit",
+        metavar="TERMS",
+        help="upper bounds on terms of the plan, e.g. idle=120 (constraints, not costs)",
+    )
+    goal.add_argument(
         "--priority",
         metavar="ID=W,...",
         help="latency weights of customers (file ids), e.g. 7=3,12=2 (others keep the file's, default 1)",
@@ -163,14 +168,17 @@ def _plot(result: Any, path: str, *, quiet: bool) -> None:
 
 
 def _with_objective(data: Any, args: argparse.Namespace) -> Any:
-    """``data`` with the objective and priorities of ``--objective``, ``--delayed-departure``, ``--priority``."""
+    """``data`` with the objective of ``--objective``, ``--delayed-departure``, ``--limit`` and ``--priority``."""
     from rccvrptw.errors import InputError
-    from rccvrptw.objective import Objective
+    from rccvrptw.objective import Objective, parse_terms
 
     changes: dict[str, Any] = {}
     if args.objective is not None or args.delayed_departure:
         base = Objective.parse(args.objective) if args.objective is not None else data.objective
         changes["objective"] = Objective(**{**base.to_dict(), "delayed_departure": bool(args.delayed_departure)})
+    if args.limit is not None:
+        base = changes.get("objective", data.objective)
+        changes["objective"] = base.limited(**parse_terms(args.limit, "--limit"))
     if args.priority is not None:
         priority = data.priority.copy()
         for item in args.priority.split(","):

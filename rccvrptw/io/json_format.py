@@ -89,7 +89,7 @@ class FleetModel(BaseModel):
 
 
 class ObjectiveModel(BaseModel):
-    """The objective's weights (terms not given weigh 0; none given: latency alone) and delayed departures."""
+    """The objective's weights (terms not given weigh 0; none given: latency alone), delayed departures, term limits."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -98,13 +98,14 @@ class ObjectiveModel(BaseModel):
     distance: float = Field(default=0.0, ge=0, allow_inf_nan=False)
     duration: float = Field(default=0.0, ge=0, allow_inf_nan=False)
     delayed_departure: bool = False
+    limits: dict[str, float] = Field(default_factory=dict)
 
     def to_objective(self) -> Objective:
         """The :class:`~rccvrptw.objective.Objective` (latency alone when no weight is given)."""
-        weights = self.model_dump(exclude={"delayed_departure"})
-        if not self.model_fields_set - {"delayed_departure"}:
+        weights = self.model_dump(exclude={"delayed_departure", "limits"})
+        if not self.model_fields_set - {"delayed_departure", "limits"}:
             weights["latency"] = 1.0
-        return Objective(**weights, delayed_departure=self.delayed_departure)
+        return Objective(**weights, delayed_departure=self.delayed_departure, limits=self.limits)
 
 
 class InstanceModel(BaseModel):

@@ -48,7 +48,7 @@ from rccvrptw.arcs import eliminate_arcs
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, assign_vehicles, best_departure
 from rccvrptw.milp.base import BuiltModel, model_size
-from rccvrptw.objective import Objective
+from rccvrptw.objective import TERMS, Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import Tables, schedule_route, tables, within
 
@@ -358,7 +358,7 @@ class _Terms:
 def _objective_terms(data: ProblemData) -> _Terms:
     """The objective of ``data`` as the strong model sees it (called when it is not the seed's)."""
     w = data.objective
-    ends = w.idle > 0 or w.duration > 0
+    ends = w.idle > 0 or w.duration > 0 or "idle" in w.limits or "duration" in w.limits
     return _Terms(
         objective=w,
         priority=np.asarray(data.priority, dtype=np.float64),
@@ -431,28 +431,53 @@ def _add_weighted_objective(m: pyo.ConcreteModel, net: _Network, terms: _Terms) 
     (idle time and duration fall as the route leaves later), but every start it delays is
     bounded by ``sn ≥ t + …``, and the model's least value over ``t`` is the least cost over
     the departures, :func:`rccvrptw.evaluate.best_departure`'s.
+
+    **Term limits** (:attr:`Objective.limits`, never with delayed departures) are rows
+    ``term ≤ limit`` on the same expressions. Every variable of a term's expression sits at or
+    above its true value and the expression grows with it, so the row holds for some values of
+    the variables exactly when it holds for the true schedule: the limit is exact too.
     """
-    w, p, d = terms.objective, terms.priority, terms.nominal
+    m.obj = pyo.Objective(expr=_weighted_terms(m, net, terms, terms.objective.weights), sense=pyo.minimize)
+    limits = dict(terms.objective.limits)
+    if limits:
+
+        def limit(_m: Any, name: str) -> Any:
+            expr = _weighted_terms(m, net, terms, {name: 1.0})
+            if isinstance(expr, int | float):  # no variable in it (e.g. priorities 0): at most 0 <= limit
+                return pyo.Constraint.Skip
+            return expr <= limits[name]
+
+        m.term_limit = pyo.Constraint(list(limits), rule=limit)
+
+
+def _weighted_terms(m: pyo.ConcreteModel, net: _Network, terms: _Terms, weights: Mapping[str, float]) -> Any:
+    """``Σ weights[term] · term`` as a linear expression (terms not in ``weights`` weigh 0).
+
+    The objective uses the objective's weights; a term limit (:attr:`Objective.limits`) is
+    the row ``term ≤ limit``, the expression of weight 1 on that term alone.
+    """
+    latency, idle, distance, duration = (float(weights.get(name, 0.0)) for name in TERMS)
+    p, d = terms.priority, terms.nominal
     s, top, back = net.tab.service, net.tab.top, net.tab.return_to_depot
-    ends = w.idle + w.duration
+    ends = idle + duration
     arc_cost: dict[_Arc, float] = {}
     for i, j in net.arcs:
         if j != 0:
-            cost = (w.distance - w.idle) * float(d[i, j])
+            cost = (distance - idle) * float(d[i, j])
         else:
-            cost = ends * float(s[i]) + ((w.distance + w.duration) * float(d[i, 0]) if back else 0.0)
+            cost = ends * float(s[i]) + ((distance + duration) * float(d[i, 0]) if back else 0.0)
         if i == 0:
-            cost -= w.idle * float(s[0])
+            cost -= idle * float(s[0])
         arc_cost[(i, j)] = cost
-    expr: Any = -w.idle * float(s[1:].sum())
-    if w.latency > 0:
-        expr += sum(w.latency * float(p[j]) * m.l[j, top] for j in net.customers if p[j] > 0)
+    expr: Any = -idle * float(s[1:].sum())
+    if latency > 0:
+        expr += sum(latency * float(p[j]) * m.l[j, top] for j in net.customers if p[j] > 0)
     expr += sum(cost * _arc_used(m, net, i, j) for (i, j), cost in arc_cost.items() if cost != 0.0)
-    if terms.ends:
+    if terms.ends and ends > 0:
         expr += sum(ends * m.last_start[j] for j in m.last_start)
-    if terms.departures:
+    if terms.departures and ends > 0:
         expr -= sum(ends * m.departure[j] for j in m.departure)
-    m.obj = pyo.Objective(expr=expr, sense=pyo.minimize)
+    return expr
 
 
 def _add_nominal_ends(m: pyo.ConcreteModel, net: _Network, terms: _Terms) -> None:

@@ -21,6 +21,7 @@ from rccvrptw.schedule import TOLERANCE, tables
 from rccvrptw.testing import WINDOWS, instances
 from tests.conftest import PB_DIR
 from tests.test_enumeration import _all_plans
+from tests.test_objective import binding_limit
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -72,6 +73,22 @@ def test_bp_equals_enumeration_for_any_weights(data: rc.ProblemData) -> None:
     assert res.is_feasible()
     assert res.objective == pytest.approx(exact.objective, rel=1e-6, abs=1e-6)
     assert res.evaluation is not None and res.objective == res.evaluation.objective
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=weighted_instances(max_customers=5), term=st.sampled_from(TERMS), quantile=st.floats(0.0, 1.0))
+def test_bp_meets_term_limits_as_enumeration(data: rc.ProblemData, term: str, quantile: float) -> None:
+    """A term limit is a master row whose dual prices the term in the labelling: bp still proves
+    enumeration's optimum (limits drawn between the term's least value and its value at the optimum)."""
+    limited = binding_limit(data, term, quantile)
+    if limited is None:
+        return
+    assert METHOD.supports(limited) is None
+    exact = rc.solve(limited, "enumerate")
+    res = solve_bp(limited, time_limit=60)
+    assert res.status == exact.status == "optimal", res.message
+    assert res.objective == pytest.approx(exact.objective, rel=1e-6, abs=1e-6)
+    assert res.evaluation is not None and res.evaluation.feasible
 
 
 @SETTINGS

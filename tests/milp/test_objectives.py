@@ -19,6 +19,7 @@ from rccvrptw.milp import FORMULATIONS, MilpInfo, MilpParams, build_model, solve
 from rccvrptw.objective import TERMS, Objective
 from rccvrptw.testing import instances, plans
 from tests.conftest import PB_DIR
+from tests.test_objective import binding_limit
 
 SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -58,6 +59,17 @@ def _same_optimum(exact: rc.Result, res: rc.Result) -> None:
 def test_strong_optimum_is_enumerations(data: rc.ProblemData, warm_start: str) -> None:
     """Any weights, priorities, delayed departures, nominal/box/budget: the strong MILP's optimum is enumeration's."""
     _same_optimum(rc.solve(data, "enumerate"), rc.solve(data, "milp", warm_start=warm_start))
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=weighted(), term=st.sampled_from(TERMS), quantile=st.floats(0.0, 1.0))
+def test_strong_meets_term_limits_as_enumeration(data: rc.ProblemData, term: str, quantile: float) -> None:
+    """A term limit is one linear row on the term's expression: the optimum under it is enumeration's."""
+    data = data.replace(objective=Objective(**data.objective.weights))  # limits exclude delayed departures
+    limited = binding_limit(data, term, quantile)
+    if limited is None:
+        return
+    _same_optimum(rc.solve(limited, "enumerate"), rc.solve(limited, "milp"))
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
