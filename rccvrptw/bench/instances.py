@@ -1,7 +1,7 @@
 """The benchmark instances: bundled with the package, or read from a folder the caller names.
 
-The 30 Potvin–Bengio RC2 TSPTW files and the 56 Solomon instances (with the fleet of their
-best-known VRPTW solutions) are package data (``rccvrptw/data``, read through
+The 30 Potvin–Bengio RC2 TSPTW files and the 56 Solomon instances (with the fleet and the
+distance of their best-known VRPTW solutions) are package data (``rccvrptw/data``, read through
 :mod:`importlib.resources`), copies of ``benchmarks/`` in the source tree. Every function
 takes ``directory=None`` for the bundled copy, or a folder holding files of the same names.
 """
@@ -11,23 +11,29 @@ from __future__ import annotations
 import csv
 import io
 import os
+from dataclasses import dataclass
 from importlib.resources import files
 from importlib.resources.abc import Traversable
 from pathlib import Path
 
 from rccvrptw.errors import InputError
 from rccvrptw.io import parse_solomon, parse_tsptw
+from rccvrptw.io.text_formats import Rounding
 from rccvrptw.problem import ProblemData
 
 __all__ = [
+    "BKS_DISTANCE_COLUMN",
+    "BKS_DISTANCE_SCALE",
     "RC2_FOLDER",
     "SOLOMON_FLEET_TABLE",
     "SOLOMON_FOLDER",
+    "BestKnown",
     "Folder",
     "bundled",
     "rc2_names",
     "read_rc2",
     "read_solomon",
+    "solomon_best_known",
     "solomon_fleet",
 ]
 
@@ -35,6 +41,10 @@ __all__ = [
 RC2_FOLDER, SOLOMON_FOLDER = "potvin_bengio", "solomon"
 #: The table of the Solomon folder giving each instance's fleet (``instance,vehicles,...``).
 SOLOMON_FLEET_TABLE = "vrptw_bks_distance_lkh3_x10.csv"
+#: Its column of best-known distances: ten times the distance, every arc truncated to one decimal.
+BKS_DISTANCE_COLUMN = "bks_distance_x10_floor1dec"
+#: The factor of that column (distances × 10: integers, since every arc is a multiple of 0.1).
+BKS_DISTANCE_SCALE = 10
 
 #: A folder of instance files: a path, or a bundled resource folder.
 Folder = str | os.PathLike[str] | Traversable
@@ -80,20 +90,65 @@ def read_rc2(name: str, *, vehicles: int, capacity: float, directory: Folder | N
     )
 
 
-def solomon_fleet(directory: Folder | None = None) -> dict[str, int]:
-    """Instance name (upper case) -> vehicles of its best-known VRPTW solution."""
+@dataclass(frozen=True)
+class BestKnown:
+    """The best-known VRPTW solution of a Solomon instance: its vehicle count and total distance.
+
+    The distance is that of the DIMACS convention, every arc's Euclidean length truncated to
+    one decimal (``⌊10 d⌋ / 10``), the matrix :func:`read_solomon` gives with
+    ``decimals=1, rounding="truncate"``.
+    """
+
+    vehicles: int
+    distance: float
+
+
+def _fleet_table(directory: Folder | None) -> list[dict[str, str]]:
     folder = _folder(directory, SOLOMON_FOLDER)
     table = folder.joinpath(SOLOMON_FLEET_TABLE)
     if not table.is_file():
         raise InputError(f"{table}: not found; give the folder of the Solomon files and {SOLOMON_FLEET_TABLE}")
-    rows = csv.DictReader(io.StringIO(table.read_text(encoding="utf-8")))
-    return {row["instance"].upper(): int(row["vehicles"]) for row in rows}
+    return list(csv.DictReader(io.StringIO(table.read_text(encoding="utf-8"))))
 
 
-def read_solomon(name: str, *, vehicles: int | None = None, directory: Folder | None = None) -> ProblemData:
-    """The Solomon instance ``name`` (``C101``); ``vehicles`` overrides the file's fleet size."""
+def solomon_fleet(directory: Folder | None = None) -> dict[str, int]:
+    """Instance name (upper case) -> vehicles of its best-known VRPTW solution."""
+    return {row["instance"].upper(): int(row["vehicles"]) for row in _fleet_table(directory)}
+
+
+def solomon_best_known(directory: Folder | None = None) -> dict[str, BestKnown]:
+    """Instance name (upper case) -> its best-known VRPTW solution (vehicles, truncated-distance total)."""
+    out: dict[str, BestKnown] = {}
+    for row in _fleet_table(directory):
+        name = row["instance"].upper()
+        try:
+            scaled = int(row[BKS_DISTANCE_COLUMN])
+        except (KeyError, TypeError, ValueError):
+            raise InputError(
+                f"{SOLOMON_FLEET_TABLE}: instance {name}: expected an integer in column {BKS_DISTANCE_COLUMN!r}"
+            ) from None
+        out[name] = BestKnown(vehicles=int(row["vehicles"]), distance=scaled / BKS_DISTANCE_SCALE)
+    return out
+
+
+def read_solomon(
+    name: str,
+    *,
+    vehicles: int | None = None,
+    directory: Folder | None = None,
+    decimals: int | None = None,
+    rounding: Rounding = "none",
+) -> ProblemData:
+    """The Solomon instance ``name`` (``C101``); ``vehicles`` overrides the file's fleet size.
+
+    Travel times are unrounded Euclidean distances unless ``decimals`` and ``rounding`` say
+    otherwise (:func:`rccvrptw.io.parse_solomon`; ``decimals=1, rounding="truncate"`` is the
+    convention of the best-known distances, :func:`solomon_best_known`).
+    """
     folder = _folder(directory, SOLOMON_FOLDER)
     file = folder.joinpath(f"{_stem(name).upper()}.txt")
     if not file.is_file():
         raise InputError(f"instance {name!r}: no file {file.name} in {folder}")
-    return parse_solomon(file.read_text(encoding="utf-8"), vehicles=vehicles, source=str(file))
+    return parse_solomon(
+        file.read_text(encoding="utf-8"), vehicles=vehicles, decimals=decimals, rounding=rounding, source=str(file)
+    )
