@@ -11,6 +11,7 @@ from rccvrptw.evaluate import Evaluation, RouteSchedule, Solution, evaluate, eva
 from rccvrptw.io import read_instance, read_solution, write_json, write_solution
 from rccvrptw.methods import Method, method_names, register_method
 from rccvrptw.objective import Objective
+from rccvrptw.pareto import Front, FrontPoint, pareto
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 from rccvrptw.schedule import Prefix, Tables, infeasibility_reasons, tables
@@ -24,6 +25,8 @@ __all__ = [
     "Calibration",
     "Evaluation",
     "EvaluationMismatchError",
+    "Front",
+    "FrontPoint",
     "InputError",
     "InstanceFormatError",
     "Method",
@@ -42,6 +45,7 @@ __all__ = [
     "evaluate_route",
     "infeasibility_reasons",
     "method_names",
+    "pareto",
     "read_instance",
     "read_solution",
     "register_method",

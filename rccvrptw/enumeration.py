@@ -255,7 +255,7 @@ def solve_enumerate(
             method="enumerate",
             runtime_s=runtime,
             message="no assignment of customers to vehicles meets every window and capacity"
-            + (" and the limits of the objective" if data.objective.limits else ""),
+            + data.objective.limits_note(),
         )
     solution = Solution(routes)
     ev = verified(data, solution, total, "enumeration")

@@ -110,6 +110,12 @@ class Objective:
             if terms[name] > bound + LIMIT_RTOL * max(1.0, abs(bound))
         ]
 
+    def limits_note(self) -> str:
+        """``" and the limits idle <= 120"`` for messages about infeasibility (empty without limits)."""
+        if not self.limits:
+            return ""
+        return " and the limits " + ", ".join(f"{name} <= {bound:g}" for name, bound in self.limits.items())
+
     def limited(self, **limits: float) -> Objective:
         """This objective with ``limits`` set (replacing any limit of the same terms)."""
         return Objective(**{**self.to_dict(), "limits": {**self.limits, **limits}})

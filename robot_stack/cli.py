@@ -83,6 +83,7 @@ def _dump(obj: Any) -> str:
 
 
 def _field_trial(args: argparse.Namespace) -> int:
+    from rccvrptw.io import write_json
     from robot_stack.mission import mission_to_ros_yaml, missions_to_json
     from robot_stack.trials import run_field_trial
 
@@ -94,6 +95,7 @@ def _field_trial(args: argparse.Namespace) -> int:
     atomic_write_text(out / "calibration.json", trial.calibration.to_json())
     atomic_write_text(out / "calibration_drives.csv", trial.samples.to_csv(index=False))
     atomic_write_text(out / "plan.json", _dump(trial.result.to_dict()))
+    write_json(trial.result.data, out / "instance.json")  # the planned instance, e.g. for `rccvrptw pareto`
     atomic_write_text(out / "missions.json", missions_to_json(trial.missions))
     for mission in trial.missions:
         atomic_write_text(out / f"mission_{mission.robot}.yaml", mission_to_ros_yaml(mission))

@@ -7,7 +7,7 @@ Layers, bottom to top (``docs/architecture.md``)::
              objective
     solvers  enumeration, construct, milp, bp, hgs      (they do not import each other)
     solve    solve
-    studies  simulate, bench, plotting, testing
+    studies  simulate, pareto, bench, plotting, testing
     api      the ``rccvrptw`` package itself (its ``__init__`` re-exports the public names)
     cli      cli, __main__
     robot    robot_stack (uses rccvrptw's public API, never the reverse)
@@ -58,7 +58,7 @@ LAYERS: dict[str, int] = {
     ),
     **dict.fromkeys(("enumeration", "construct", "milp", "bp", "hgs"), SOLVERS),
     "solve": SOLVE,
-    **dict.fromkeys(("simulate", "bench", "plotting", "testing"), STUDIES),
+    **dict.fromkeys(("simulate", "pareto", "bench", "plotting", "testing"), STUDIES),
     **dict.fromkeys(("cli", "__main__"), CLI),
 }
 

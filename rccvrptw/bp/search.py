@@ -75,6 +75,7 @@ class _NodeOutcome:
     solved: bool  # column generation converged (bound is the node's LP bound)
     values: np.ndarray | None = None  # λ of the route columns at the final LP
     artificial: float = 0.0  # total artificial value in the final LP
+    count_artificial: float = 0.0  # the count artificial's share of the route count row (term limits)
     exact: bool = True  # False when the pricing hit its label limit: ``bound`` is the parent's
 
 
@@ -195,12 +196,13 @@ class BranchAndPrice:
                 continue
             n = m.artificials
             art = float(np.sum(primal[:n]))
+            extra = float(primal[m.n]) if n > m.n else 0.0
             if exact.status != STATUS_COMPLETE:
                 if time.perf_counter() >= self.deadline:
                     return _NodeOutcome(bound, False)
                 log.warning("bp: pricing stopped at %d labels; node bound not proven", self.params.max_labels)
-                return _NodeOutcome(bound, True, primal[n:], art, exact=False)
-            return _NodeOutcome(bound, True, primal[n:], art)
+                return _NodeOutcome(bound, True, primal[n:], art, exact=False, count_artificial=extra)
+            return _NodeOutcome(bound, True, primal[n:], art, count_artificial=extra)
 
     # ------------------------------------------------------------------ heuristics
     def mip_heuristic(self, seconds: float) -> None:
@@ -213,14 +215,14 @@ class BranchAndPrice:
             self.offer(Solution(routes))
 
     # ------------------------------------------------------------------ branching
-    def branch(self, node: _Node, values: np.ndarray) -> list[_Node] | None:
+    def branch(self, node: _Node, values: np.ndarray, count_artificial: float = 0.0) -> list[_Node] | None:
         """Children of ``node``, or ``None`` when its LP solution is integral.
 
         First on the number of routes when fractional, then on the arc flow closest to ½
         (the best of ``strong_branching`` candidates by their children's LP gains).
         """
         m = self.master
-        count = float(values.sum())
+        count = float(values.sum()) + count_artificial  # the count row's activity (its bounds are the node's)
         if abs(count - round(count)) > INTEGRALITY_TOL:
             return [node.child(hi=math.floor(count)), node.child(lo=math.ceil(count))]
         flows = m.arc_flows(values)
@@ -229,8 +231,18 @@ class BranchAndPrice:
             return None
         score = np.where(frac > INTEGRALITY_TOL, np.abs(flows - 0.5), np.inf).ravel()
         width = max(1, self.params.strong_branching)
-        order = np.argsort(score, kind="stable")[:width]
-        candidates = [divmod(int(a), m.n + 1) for a in order if math.isfinite(score[a])]
+        arcs = [
+            divmod(int(a), m.n + 1)
+            for a in np.flatnonzero(np.isfinite(score))[np.argsort(score[np.isfinite(score)], kind="stable")]
+        ]
+        # An arc already forced (or forbidden) does not split the node: its flow is fractional
+        # only because artificial columns cover part of its customers. When no arc splits, the
+        # node holds no plan of real routes (the artificials are big-M): close it.
+        splits = [(i, j) for i, j in arcs if all(c.forbidden != node.forbidden for c in self._arc_children(node, i, j))]
+        if not splits:
+            log.debug("bp: node of depth %d is fractional only in artificial columns; closed", node.depth)
+            return []
+        candidates = splits[:width]
         best: list[_Node] | None = None
         best_score = -math.inf
         for i, j in candidates:
@@ -335,7 +347,7 @@ class BranchAndPrice:
         if self.prunes(out.bound):
             return []
         assert out.values is not None
-        children = self.branch(node, out.values) if out.values.size else None
+        children = self.branch(node, out.values, out.count_artificial) if out.values.size else None
         if children is None:
             if out.artificial > INTEGRALITY_TOL:
                 # artificial columns in an integral route solution: cost above any plan

@@ -86,7 +86,7 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
     limit = f" (time limit {ctx.time_limit:g} s)" if ctx.time_limit is not None else ""
     if search.incumbent is None:
         message = (
-            "branch-and-price proved that no plan meets every window and capacity"
+            "branch-and-price proved that no plan meets every window and capacity" + data.objective.limits_note()
             if status == "infeasible"
             else "stopped without finding a feasible plan" + limit
         )

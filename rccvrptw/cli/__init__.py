@@ -1,4 +1,4 @@
-"""The ``rccvrptw`` command line: ``rccvrptw solve | bench | simulate | calibrate``.
+"""The ``rccvrptw`` command line: ``rccvrptw solve | pareto | bench | simulate | calibrate``.
 
 Every subcommand lives in its own module with ``register(subparsers)``; bad input prints one
 line to stderr and exits 2, never a traceback (``--debug`` shows it). The parser class and
@@ -18,6 +18,7 @@ __all__ = ["build_parser", "main", "register_modules", "run_command"]
 #: Subcommand modules, in the order shown by ``--help``; missing ones are skipped.
 SUBCOMMANDS = (
     "rccvrptw.cli.solve",
+    "rccvrptw.cli.pareto",
     "rccvrptw.cli.bench",
     "rccvrptw.cli.simulate",
     "rccvrptw.cli.calibrate",

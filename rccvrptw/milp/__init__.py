@@ -92,6 +92,8 @@ def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
             raise InputError(reason)
     if ctx.display and not params.log:  # progress is the solver's own log, on stdout
         params = dataclasses.replace(params, log=True)
+    if data.objective.limits and params.solver == "highs":
+        params = _tight_integrality(params)
     t0 = time.perf_counter()
     built = FORMULATIONS[params.formulation](data)
     build_time = time.perf_counter() - t0
@@ -104,6 +106,18 @@ def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
         warm_start=ctx.warm_start,
         build_time=build_time,
     )
+
+
+#: HiGHS's integrality tolerance under term limits: a binary within 1e-6 of 1 lets a big-M row
+#: (``z_j ≥ sn_j − u_j (1 − x_j0)``) slip by ``u_j · 1e-6``, enough to break a limit's row.
+_LIMIT_INTEGRALITY_TOLERANCE = 1e-10
+
+
+def _tight_integrality(params: MilpParams) -> MilpParams:
+    """``params`` with HiGHS's ``mip_feasibility_tolerance`` at :data:`_LIMIT_INTEGRALITY_TOLERANCE` unless set."""
+    options = dict(params.solver_options or {})
+    options.setdefault("mip_feasibility_tolerance", _LIMIT_INTEGRALITY_TOLERANCE)
+    return dataclasses.replace(params, solver_options=options)
 
 
 def _solver_time_limit(ctx: Context, build_time: float) -> float | None:

@@ -282,7 +282,8 @@ def _no_plan_result(raw: RawSolve, time_limit: float | None, common: dict[str, A
     """The solver stopped without a plan and no MIP start stands in: infeasible, no solution or an error."""
     status: Status = raw.status if raw.status in ("infeasible", "no_solution", "error") else "no_solution"
     msg = {
-        "infeasible": "the solver proved that no plan meets every window and capacity",
+        "infeasible": "the solver proved that no plan meets every window and capacity"
+        + common["data"].objective.limits_note(),
         "no_solution": "stopped without finding a feasible plan"
         + (f" (time limit {time_limit:g} s)" if time_limit is not None else ""),
         "error": f"solver error: {raw.message}",

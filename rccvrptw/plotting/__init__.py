@@ -23,7 +23,9 @@ from rccvrptw.plotting.bench import (
 from rccvrptw.plotting.convergence import plot_convergence
 from rccvrptw.plotting.files import (
     figure_format,
+    front_figure,
     save_figure,
+    save_front_figure,
     save_simulation_figure,
     save_solution_figure,
     simulation_figure,
@@ -38,6 +40,7 @@ from rccvrptw.plotting.solution import plot_solution, travel_time_embedding
 __all__ = [
     "SIMULATION_KINDS",
     "figure_format",
+    "front_figure",
     "plot_convergence",
     "plot_front",
     "plot_objective_vs_vehicles",
@@ -49,6 +52,7 @@ __all__ = [
     "plot_solution",
     "save_bench_figures",
     "save_figure",
+    "save_front_figure",
     "save_robustness_figure",
     "save_simulation_figure",
     "save_solution_figure",

@@ -11,12 +11,14 @@ import io
 import os
 from pathlib import Path
 
+import pandas as pd
 from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 
 from rccvrptw.errors import InputError
 from rccvrptw.io.atomic import atomic_write_bytes
 from rccvrptw.plotting._common import PlanLike, evaluation_of
+from rccvrptw.plotting.front import plot_front
 from rccvrptw.plotting.schedule import plot_schedule
 from rccvrptw.plotting.simulation import plot_simulation
 from rccvrptw.plotting.solution import plot_solution
@@ -25,7 +27,9 @@ from rccvrptw.simulate import SimulationResult
 
 __all__ = [
     "figure_format",
+    "front_figure",
     "save_figure",
+    "save_front_figure",
     "save_simulation_figure",
     "save_solution_figure",
     "simulation_figure",
@@ -81,6 +85,19 @@ def simulation_figure(sim: SimulationResult) -> Figure:
     plot_simulation(sim, ax=left, kind="latency")
     plot_simulation(sim, ax=right, kind="on_time")
     return figure
+
+
+def front_figure(front: pd.DataFrame, objectives: tuple[str, str]) -> Figure:
+    """A Pareto front (:func:`plot_front`) on its own figure."""
+    figure = Figure(figsize=(6.5, 4.8), layout="constrained")
+    plot_front(front, ax=figure.subplots(), objectives=objectives)
+    return figure
+
+
+def save_front_figure(front: pd.DataFrame, objectives: tuple[str, str], path: str | os.PathLike[str]) -> Path:
+    """Write :func:`front_figure` to ``path`` (format from the extension), atomically."""
+    figure_format(path)
+    return save_figure(front_figure(front, objectives), path)
 
 
 def save_solution_figure(data: ProblemData, solution: PlanLike, path: str | os.PathLike[str]) -> Path:
