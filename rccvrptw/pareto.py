@@ -275,7 +275,8 @@ class _Clock:
 
 
 def _weights(f1: str, f2: str, w1: float, w2: float) -> Objective:
-    return Objective(**{t: (w1 if t == f1 else w2 if t == f2 else 0.0) for t in TERMS})
+    weight = {t: (w1 if t == f1 else w2 if t == f2 else 0.0) for t in TERMS}
+    return Objective(weight["latency"], weight["idle"], weight["distance"], weight["duration"])
 
 
 def _non_dominated(points: list[FrontPoint], pair: tuple[str, str], larger_second: bool = False) -> list[FrontPoint]:
@@ -329,7 +330,7 @@ class _EpsilonConstraint:
         if points is None:
             complete = self.walk(a, low, resolution * (high - low), {})
         else:
-            complete = self.grid(np.linspace(low, high, points)[1:-1][::-1])
+            complete = self.grid([float(v) for v in np.linspace(low, high, points)[1:-1][::-1]])
         return self.front(complete=complete)
 
     def walk(self, start: FrontPoint, low: float, step: float, window: dict[str, float]) -> bool:
@@ -393,8 +394,10 @@ class _EpsilonConstraint:
             return _STOPPED
         objective = weights.limited(**{**self.data.objective.limits, **limits})
         data = self.data.replace(objective=objective)
-        options = {"warm_start": start} if start is not None and self.method != "enumerate" else {}
-        res = solve(data, self.method, time_limit=left, **options)
+        if start is not None and self.method != "enumerate":
+            res = solve(data, self.method, time_limit=left, warm_start=start)
+        else:
+            res = solve(data, self.method, time_limit=left)
         if res.solution is not None:
             return res
         if res.status == "infeasible":
@@ -447,7 +450,7 @@ def _weighted_sums(
         if left is not None and left <= 0.0:
             messages.append("time limit reached")
             return None
-        limit = left if share is None else min(share, left)
+        limit = left if share is None or left is None else min(share, left)
         res = solve(data.replace(objective=objective.limited(**data.objective.limits)), method, time_limit=limit)
         if res.evaluation is None or not res.evaluation.feasible:
             messages.append(f"{objective.describe()}: {res.status} ({res.message})")
