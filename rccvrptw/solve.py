@@ -17,7 +17,6 @@ from typing import Any
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.methods import Context, Method, StoppingCriterion, get_method, method_names
-from rccvrptw.objective import Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 from rccvrptw.schedule import infeasibility_reasons
@@ -232,8 +231,11 @@ def _initial_plan(
     hgs = get_method("hgs")
     limit = HGS_WARM_START_SECONDS if time_limit is None else max(0.1, min(HGS_WARM_START_SECONDS, 0.1 * time_limit))
     params = hgs.make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
-    # HGS optimises latency alone: for another objective its latency plan is the start
-    seed_problem = data if data.latency_only else data.replace(objective=Objective(), priority=1.0)
-    res = hgs.run(seed_problem, params, Context.starting_now(limit))
+    problem = data
+    if hgs.supports(data) is not None:
+        # HGS honours every objective but delayed departures: for those, its plan with every route
+        # leaving at 0 is the start (feasible with the best departures too)
+        problem = data.replace(objective=dataclasses.replace(data.objective, delayed_departure=False))
+    res = hgs.run(problem, params, Context.starting_now(limit))
     found = res.solution if res.solution is not None and res.is_feasible() else None
     return found, "hgs"

@@ -187,13 +187,12 @@ def test_enumeration_equals_brute_force_for_every_objective(data, w, delayed, pr
 
 
 @pytest.mark.parametrize("method", ["hgs"])
-def test_methods_that_do_not_honour_an_objective_refuse_it(method: str, rc_207_4: rc.ProblemData) -> None:
+def test_methods_that_do_not_honour_delayed_departures_refuse_them(method: str, rc_207_4: rc.ProblemData) -> None:
     for variant in (
-        rc_207_4.replace(objective=Objective(latency=1, idle=1)),
         rc_207_4.replace(objective=Objective(delayed_departure=True)),
-        rc_207_4.replace(priority=2.0),
+        rc_207_4.replace(objective=Objective(latency=1, idle=1, delayed_departure=True), priority=2.0),
     ):
-        with pytest.raises(rc.InputError, match=f"method '{method}' optimises unweighted latency only"):
+        with pytest.raises(rc.InputError, match=f"method '{method}'.* not delayed departures"):
             rc.solve(variant, method)
 
 
@@ -207,6 +206,6 @@ def test_auto_picks_a_method_that_honours_the_objective(rc_207_4: rc.ProblemData
     rng = np.random.default_rng(0)
     big = rc.ProblemData.from_coordinates(
         rng.uniform(0, 100, size=(160, 2)), ready=[0] * 160, due=[1e5] * 160, capacity=200, vehicles=3
-    ).replace(objective=Objective(idle=1))
+    ).replace(objective=Objective(idle=1, delayed_departure=True))
     with pytest.raises(rc.InputError, match="beyond the exact methods' 150, and method 'hgs'"):
         rc.solve(big)

@@ -101,7 +101,7 @@ class GeneticAlgorithm:
         deadline: float = math.inf,
         callback: Callable[[IterationRecord], None] | None = None,
     ) -> RunResult:
-        """Search until ``stop`` says so (checked once per iteration with the best latency).
+        """Search until ``stop`` says so (checked once per iteration with the best objective).
 
         The initial population is generated first, up to ``deadline`` (a
         ``time.perf_counter()`` value); ``callback`` sees every iteration's record.
@@ -127,7 +127,7 @@ class GeneticAlgorithm:
         )
 
     def _best_cost(self) -> float:
-        return self._best.latency if self._best is not None else math.inf
+        return self._best.objective if self._best is not None else math.inf
 
     def _initial_population(self, deadline: float) -> None:
         """The given solutions, then seeds by construction, then random giant tours."""
@@ -175,7 +175,7 @@ class GeneticAlgorithm:
     def _offer(self, ind: Individual) -> None:
         self.population.add(ind, self.penalty_manager.cost_evaluator())
         best = self._best
-        if ind.feasible and (best is None or ind.latency < best.latency - BETTER * max(1.0, abs(best.latency))):
+        if ind.feasible and (best is None or ind.objective < best.objective - BETTER * max(1.0, abs(best.objective))):
             self._best = ind
             self._time_to_best = time.perf_counter() - self._t0
 
@@ -185,7 +185,7 @@ class GeneticAlgorithm:
         return IterationRecord(
             iteration=iteration,
             runtime_s=time.perf_counter() - self._t0,
-            best_cost=self._best.latency if self._best is not None else math.nan,
+            best_cost=self._best.objective if self._best is not None else math.nan,
             current_cost=cost.cost(ind),
             feasible_avg_cost=feasible_avg,
             infeasible_avg_cost=infeasible_avg,

@@ -12,14 +12,44 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from rccvrptw.errors import InputError
 from rccvrptw.hgs.params import NeighbourhoodParams
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import Tables, tables
+from rccvrptw.schedule import TOLERANCE, Tables, tables
 
-__all__ = ["RouteState", "SearchInstance", "Workspace", "neighbours", "route_state", "search_instance", "workspace"]
+__all__ = [
+    "RouteState",
+    "SearchInstance",
+    "Terms",
+    "Workspace",
+    "neighbours",
+    "route_state",
+    "search_instance",
+    "workspace",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+
+class Terms(NamedTuple):
+    """The objective's weights as the compiled search reads them (:mod:`rccvrptw.hgs.kernels`).
+
+    Attributes
+    ----------
+    latency
+        Per node, the latency weight times the customer's priority (depot 0).
+    idle, distance, duration
+        The weights of the other terms.
+    travel
+        Nominal travel times ``d̄`` (what the distance term sums), ``(n+1, n+1)``.
+    """
+
+    latency: FloatArray
+    idle: float
+    distance: float
+    duration: float
+    travel: FloatArray
 
 
 class SearchInstance(NamedTuple):
@@ -36,6 +66,21 @@ class SearchInstance(NamedTuple):
         The vehicle index of each slot.
     neighbours, neighbour_count
         Granular neighbour lists per customer (row 0 unused) and their lengths.
+    composite
+        ``True`` when the objective is not the seed's (``not data.latency_only``): the kernels
+        then add every weighted term of ``terms``. ``None`` (not ``False``) for the seed's, whose
+        route objective is the plain worst-case latency, summed exactly as before the other
+        terms existed: numba types the field by its value, so ``inst.composite is not None`` is
+        decided when the kernels are compiled, and the seed's search runs the plain loops with
+        no trace of the other terms (a branch tested at run time made it 1.3-2x slower). The
+        kernels are compiled a second time, and cached, the first time another objective is
+        solved.
+    terms
+        The objective's weights (:class:`Terms`).
+    monotone
+        Inserting a customer into a route never lowers its objective (no idle weight, and no
+        distance weight unless ``d̄`` keeps the triangle inequality): the local search may then
+        skip a relocation whose removal does not pay for itself.
     """
 
     tab: Tables
@@ -43,6 +88,9 @@ class SearchInstance(NamedTuple):
     vehicle: IntArray
     neighbours: IntArray
     neighbour_count: IntArray
+    composite: bool | None
+    terms: Terms
+    monotone: bool
 
     @property
     def num_customers(self) -> int:
@@ -59,8 +107,10 @@ class RouteState(NamedTuple):
     """Routes of one plan with prefix data per position (position 0 is the depot).
 
     ``leave[r, p]`` are the departure layers after position ``p`` of route ``r``;
-    ``latency``, ``warp`` and ``load`` are cumulative up to position ``p``;
-    ``return_warp[r]`` is the lateness of the return.
+    ``objective`` (the weighted terms of the stops: latency, idle, distance driven to them),
+    ``warp`` and ``load`` are cumulative up to position ``p``; ``closing[r]`` is the objective
+    of ending the route (its duration, the distance of the return) and ``return_warp[r]`` the
+    lateness of the return.
     """
 
     routes: IntArray
@@ -68,9 +118,10 @@ class RouteState(NamedTuple):
     route_of: IntArray
     position: IntArray
     leave: FloatArray
-    latency: FloatArray
+    objective: FloatArray
     warp: FloatArray
     load: FloatArray
+    closing: FloatArray
     return_warp: FloatArray
 
 
@@ -126,12 +177,39 @@ def neighbours(tab: Tables, params: NeighbourhoodParams | None = None) -> tuple[
 
 
 def search_instance(data: ProblemData, params: NeighbourhoodParams | None = None) -> SearchInstance:
-    """The :class:`SearchInstance` of ``data``: worst-view tables, vehicle slots, neighbours."""
-    tab = tables(data, "worst")
+    """The :class:`SearchInstance` of ``data``: tables, vehicle slots, neighbours, objective weights.
+
+    The tables are the ``"worst"`` view, except for a box whose objective weighs idle time or
+    duration: those are measured on the nominal schedule, so the ``"evaluate"`` view keeps it
+    as layer 0 (two layers instead of one). Under every other set layer 0 is nominal already.
+    """
+    obj = data.objective
+    if obj.delayed_departure:
+        raise InputError(DELAYED_DEPARTURE)
+    nominal_layer = obj.idle > 0 or obj.duration > 0
+    tab = tables(data, "evaluate" if nominal_layer else "worst")
     slots = np.array(data.vehicles_by_capacity, dtype=np.int64)[: max(1, min(data.num_vehicles, data.num_customers))]
     capacity = np.ascontiguousarray(np.asarray(data.capacity, dtype=np.float64)[slots])
     neigh, count = neighbours(tab, params)
-    return SearchInstance(tab, capacity, slots, neigh, count)
+    travel = np.array(data.travel_time, dtype=np.float64)
+    terms = Terms(obj.latency * np.array(data.priority, dtype=np.float64), obj.idle, obj.distance, obj.duration, travel)
+    monotone = obj.idle == 0 and (obj.distance == 0 or _triangle_inequality(travel))
+    composite = None if data.latency_only else True
+    return SearchInstance(tab, capacity, slots, neigh, count, composite, terms, bool(monotone))
+
+
+#: Why the search refuses delayed departures (:func:`rccvrptw.hgs.solver.supports`).
+DELAYED_DEPARTURE = (
+    "method 'hgs' evaluates routes that leave the depot at time 0, not delayed departures "
+    "(objective.delayed_departure=True): a route's best departure is not part of its move evaluation; "
+    "use method='milp' (strong formulation) or 'enumerate' (tiny instances), or drop the delayed departure"
+)
+
+
+def _triangle_inequality(d: FloatArray) -> bool:
+    """``d[i, k] <= d[i, j] + d[j, k]`` for all nodes (up to the schedule's tolerance)."""
+    floor = d - TOLERANCE
+    return all(not np.any(d[:, j, None] + d[None, j, :] < floor) for j in range(d.shape[0]))
 
 
 def route_state(inst: SearchInstance) -> RouteState:
@@ -146,6 +224,7 @@ def route_state(inst: SearchInstance) -> RouteState:
         np.zeros((k, n + 1)),
         np.zeros((k, n + 1)),
         np.zeros((k, n + 1)),
+        np.zeros(k),
         np.zeros(k),
     )
 

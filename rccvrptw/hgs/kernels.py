@@ -4,12 +4,27 @@ Every kernel takes one :class:`~rccvrptw.hgs.instance.SearchInstance` (``inst``)
 schedules are extended by :func:`rccvrptw.schedule_jit.advance` in *time-warp* mode on the
 ``"worst"`` view of the schedule tables (``docs/architecture.md``): a vehicle late at a
 customer is sent back to the due time and the worst case's lateness is the warp, so a
-route without warp has exactly the evaluator's schedule. Penalised cost = latency
+route without warp has exactly the evaluator's schedule. Penalised cost = objective
 ``+ time_warp ·`` warp ``+ capacity ·`` capacity excess, with the weights of a
 :class:`~rccvrptw.hgs.penalty.CostEvaluator` (``pen``).
 
+The objective is the instance's (:class:`rccvrptw.objective.Objective`), as the evaluator
+defines it: priority-weighted latency on the worst case (the top layer), idle time and
+distance on the nominal schedule (layer 0, travel ``d̄``) per stop, and when a route ends,
+the distance of the return and its nominal duration. With the seed's objective
+(``inst.composite`` is ``None``) a stop costs its worst-case start alone, summed exactly as
+before. The three hot kernels (``_eval_mod``, ``_update_route``, ``_split_from``) test
+``inst.composite is not None`` once per call: for the seed's they run the plain
+:func:`~rccvrptw.schedule_jit.advance` loops, otherwise they hand the call to a ``*_weighted``
+twin whose steps are :func:`_serve` and :func:`_close`. numba decides that test when it
+compiles (the field is ``None`` or ``True``, two types), so the seed's kernels carry no trace
+of the other terms; every variant tried with a flag tested at run time — in the loops, or once
+per call — made the seed's search 1.3-2x slower (measured on R101), which is why the loops are
+written twice and the kernels compiled twice (the second variant only once another objective
+is solved, then cached).
+
 The local search keeps, for every route, prefix data per position (:class:`~rccvrptw.hgs.instance.RouteState`
-``st``): the departure layers, cumulative latency, warp and load. A move rewrites a route as
+``st``): the departure layers, cumulative objective, warp and load. A move rewrites a route as
 ``r[1..i] + inserted + r[j..L]``; its cost is evaluated from the prefix at ``i`` through the
 inserted nodes and the original tail, stopping as soon as the departure layers agree with
 the stored ones: the rest of the route is then unchanged and its stored data are added.
@@ -23,7 +38,7 @@ import numpy as np
 from numba import njit
 
 from rccvrptw.schedule import IMPROVEMENT
-from rccvrptw.schedule_jit import advance, depart, return_lateness, route_times
+from rccvrptw.schedule_jit import advance, depart, return_lateness
 
 __all__ = [
     "eval_move",
@@ -42,9 +57,74 @@ __all__ = [
 
 
 @njit(cache=True)
-def _penalised(latency, warp, load, capacity, pen):  # type: ignore[no-untyped-def]
+def _penalised(objective, warp, load, capacity, pen):  # type: ignore[no-untyped-def]
     excess = load - capacity
-    return latency + pen.time_warp * warp + (pen.capacity * excess if excess > 0.0 else 0.0)
+    return objective + pen.time_warp * warp + (pen.capacity * excess if excess > 0.0 else 0.0)
+
+
+@njit(cache=True, inline="always")
+def _serve(tab, terms, prev, v, leave_in, leave_out):  # type: ignore[no-untyped-def]
+    """Serve ``v`` after ``prev`` (departure layers ``leave_in`` to ``leave_out``, which may alias):
+    (the stop's weighted objective, its warp), for an objective other than the seed's.
+
+    ``latency[v]`` × the worst-case start + the idle weight × the nominal wait (layer 0) + the
+    distance weight × ``d̄[prev, v]``; the wait is ``ready − arrival`` when positive, the
+    evaluator's ``start − arrival`` to the bit.
+    """
+    arrival = leave_in[0] + tab.base[prev, v]
+    s, w = advance(tab, prev, v, leave_in, leave_out, True)
+    cost = terms.latency[v] * s + terms.distance * terms.travel[prev, v]
+    ready = tab.ready[v]
+    if ready > arrival:
+        cost += terms.idle * (ready - arrival)
+    return cost, w
+
+
+@njit(cache=True, inline="always")
+def _close(tab, terms, leave, last):  # type: ignore[no-untyped-def]
+    """End a route after ``last`` (``leave`` its departure layers): (the closing objective, return warp).
+
+    The duration weight × the nominal end (the return with ``return_to_depot``, else the
+    departure from ``last``; routes leave at 0) + the distance weight × the return arc when
+    it is driven. The seed's objective has no closing terms.
+    """
+    warp = return_lateness(tab, leave, last)
+    end = leave[0]
+    cost = 0.0
+    if tab.return_to_depot:
+        end += tab.base[last, 0]
+        cost = terms.distance * terms.travel[last, 0]
+    return cost + terms.duration * end, warp
+
+
+@njit(cache=True)
+def _route_times(inst, route):  # type: ignore[no-untyped-def]
+    """(objective, warp incl. the return, load) of a whole route from the depot."""
+    tab, composite = inst.tab, inst.composite is not None
+    leave = np.empty(tab.layers + 1)
+    depart(tab, leave)
+    obj = 0.0
+    warp = 0.0
+    load = 0.0
+    prev = 0
+    for t in range(route.shape[0]):
+        v = route[t]
+        if composite:
+            c, w = _serve(tab, inst.terms, prev, v, leave, leave)
+        else:
+            c, w = advance(tab, prev, v, leave, leave, True)
+        obj += c
+        warp += w
+        load += tab.demand[v]
+        prev = v
+    if route.shape[0] > 0:
+        if composite:
+            c, w = _close(tab, inst.terms, leave, prev)
+            obj += c
+        else:
+            w = return_lateness(tab, leave, prev)
+        warp += w
+    return obj, warp, load
 
 
 @njit(cache=True)
@@ -54,20 +134,20 @@ def _threshold(base):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def route_penalised_cost(inst, route, slot, pen):  # type: ignore[no-untyped-def]
-    """Schedule one route on vehicle ``slot`` from scratch: (latency, warp, load, penalised cost)."""
-    lat, warp, load = route_times(inst.tab, route, True)
-    return lat, warp, load, _penalised(lat, warp, load, inst.capacity[slot], pen)
+    """Schedule one route on vehicle ``slot`` from scratch: (objective, warp, load, penalised cost)."""
+    obj, warp, load = _route_times(inst, route)
+    return obj, warp, load, _penalised(obj, warp, load, inst.capacity[slot], pen)
 
 
 @njit(cache=True)
 def plan_totals(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
-    """(latency, warp, capacity excess, penalised cost) of a tour cut into routes of lengths ``rlen``."""
+    """(objective, warp, capacity excess, penalised cost) of a tour cut into routes of lengths ``rlen``."""
     lat = 0.0
     warp = 0.0
     exc = 0.0
     m = 0
     for k in range(rlen.shape[0]):
-        r_lat, r_warp, r_load = route_times(inst.tab, tour[m : m + rlen[k]], True)
+        r_lat, r_warp, r_load = _route_times(inst, tour[m : m + rlen[k]])
         m += rlen[k]
         lat += r_lat
         warp += r_warp
@@ -88,6 +168,9 @@ def _any_finite(f, i, kmax):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _split_from(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
     """Relax every route ``tour[i..j]`` out of label column ``i`` of the split."""
+    if inst.composite is not None:
+        _split_from_weighted(inst, tour, pen, max_load, f, pred, buf, i, kmax)
+        return
     tab = inst.tab
     cap = inst.capacity
     depart(tab, buf)
@@ -103,6 +186,38 @@ def _split_from(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: igno
         load += tab.demand[v]
         prev = v
         base = lat + pen.time_warp * (warp + return_lateness(tab, buf, prev))
+        for k in range(kmax + 1):
+            fk = f[k, i]
+            if fk == np.inf:
+                continue
+            excess = load - cap[k]
+            c = fk + base + (pen.capacity * excess if excess > 0.0 else 0.0)
+            if c < f[k + 1, j + 1]:
+                f[k + 1, j + 1] = c
+                pred[k + 1, j + 1] = i
+        if load > max_load and j > i:
+            break
+
+
+@njit(cache=True)
+def _split_from_weighted(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
+    """:func:`_split_from` for an objective other than the seed's (:func:`_serve`, :func:`_close`)."""
+    tab, terms = inst.tab, inst.terms
+    cap = inst.capacity
+    depart(tab, buf)
+    obj = 0.0
+    warp = 0.0
+    load = 0.0
+    prev = 0
+    for j in range(i, tour.shape[0]):
+        v = tour[j]
+        s, w = _serve(tab, terms, prev, v, buf, buf)
+        obj += s
+        warp += w
+        load += tab.demand[v]
+        prev = v
+        closing, back = _close(tab, terms, buf, prev)
+        base = obj + closing + pen.time_warp * (warp + back)
         for k in range(kmax + 1):
             fk = f[k, i]
             if fk == np.inf:
@@ -187,8 +302,11 @@ def ox_crossover(p1, p2, a, b, out):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
     """Recompute the prefix data of route ``r``."""
+    if inst.composite is not None:
+        _update_route_weighted(inst, st, r)
+        return
     tab = inst.tab
-    routes, leave, latency, warp, load = st.routes, st.leave, st.latency, st.warp, st.load
+    routes, leave, latency, warp, load = st.routes, st.leave, st.objective, st.warp, st.load
     route_of, position, return_warp = st.route_of, st.position, st.return_warp
     demand = tab.demand
     L = st.length[r]
@@ -208,20 +326,54 @@ def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
         position[v] = p
         prev = v
     return_warp[r] = return_lateness(tab, leave[r, L], prev) if L > 0 else 0.0
+    st.closing[r] = 0.0
+
+
+@njit(cache=True)
+def _update_route_weighted(inst, st, r):  # type: ignore[no-untyped-def]
+    """:func:`_update_route` for an objective other than the seed's."""
+    tab, terms = inst.tab, inst.terms
+    routes, leave, objective, warp, load = st.routes, st.leave, st.objective, st.warp, st.load
+    route_of, position, closing, return_warp = st.route_of, st.position, st.closing, st.return_warp
+    demand = tab.demand
+    L = st.length[r]
+    depart(tab, leave[r, 0])
+    routes[r, 0] = 0
+    objective[r, 0] = 0.0
+    warp[r, 0] = 0.0
+    load[r, 0] = 0.0
+    prev = 0
+    for p in range(1, L + 1):
+        v = routes[r, p]
+        s, w = _serve(tab, terms, prev, v, leave[r, p - 1], leave[r, p])
+        objective[r, p] = objective[r, p - 1] + s
+        warp[r, p] = warp[r, p - 1] + w
+        load[r, p] = load[r, p - 1] + demand[v]
+        route_of[v] = r
+        position[v] = p
+        prev = v
+    closing[r] = 0.0
+    return_warp[r] = 0.0
+    if L > 0:
+        closing[r], return_warp[r] = _close(tab, terms, leave[r, L], prev)
 
 
 @njit(cache=True, inline="always")
 def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
     L = st.length[r]
-    return _penalised(st.latency[r, L], st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen)
+    return _penalised(
+        st.objective[r, L] + st.closing[r], st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen
+    )
 
 
 @njit(cache=True)
 def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of route ``r`` rewritten as ``r[1..i] + ins[:nins] + r[j..L]``."""
+    if inst.composite is not None:
+        return _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen)
     tab = inst.tab
     demand = tab.demand
-    routes, leave, latency, warp_at, load_at = st.routes, st.leave, st.latency, st.warp, st.load
+    routes, leave, latency, warp_at, load_at = st.routes, st.leave, st.objective, st.warp, st.load
     width = buf.shape[0]
     L = st.length[r]
     capacity = inst.capacity[r]
@@ -260,6 +412,55 @@ def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untype
     if prev != 0:
         warp += return_lateness(tab, buf, prev)
     return _penalised(lat, warp, load, capacity, pen)
+
+
+@njit(cache=True)
+def _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
+    """:func:`_eval_mod` for an objective other than the seed's: the stops' terms by :func:`_serve`,
+    the route's end by :func:`_close` (or the stored closing terms once re-synchronised)."""
+    tab, terms = inst.tab, inst.terms
+    demand = tab.demand
+    routes, leave, objective, warp_at, load_at = st.routes, st.leave, st.objective, st.warp, st.load
+    width = buf.shape[0]
+    L = st.length[r]
+    capacity = inst.capacity[r]
+    closing = st.closing[r]
+    return_warp = st.return_warp[r]
+    for g in range(width):
+        buf[g] = leave[r, i, g]
+    obj = objective[r, i]
+    warp = warp_at[r, i]
+    load = load_at[r, i]
+    prev = routes[r, i]
+    for t in range(nins):
+        v = ins[t]
+        s, w = _serve(tab, terms, prev, v, buf, buf)
+        obj += s
+        warp += w
+        load += demand[v]
+        prev = v
+    if j <= L:
+        load += load_at[r, L] - load_at[r, j - 1]
+    for p in range(j, L + 1):
+        v = routes[r, p]
+        s, w = _serve(tab, terms, prev, v, buf, buf)
+        obj += s
+        warp += w
+        prev = v
+        same = True
+        for g in range(width):
+            if buf[g] != leave[r, p, g]:
+                same = False
+                break
+        if same:
+            obj += objective[r, L] - objective[r, p] + closing
+            warp += warp_at[r, L] - warp_at[r, p] + return_warp
+            return _penalised(obj, warp, load, capacity, pen)
+    if prev != 0:
+        c, w = _close(tab, terms, buf, prev)
+        obj += c
+        warp += w
+    return _penalised(obj, warp, load, capacity, pen)
 
 
 @njit(cache=True)
@@ -319,15 +520,15 @@ def store_state(st, tour, rlen_out):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
-    """(latency, warp, capacity excess, penalised cost) of the whole state."""
-    length, latency, warp_at, load, return_warp = st.length, st.latency, st.warp, st.load, st.return_warp
-    capacity = inst.capacity
+    """(objective, warp, capacity excess, penalised cost) of the whole state."""
+    length, latency, warp_at, load, return_warp = st.length, st.objective, st.warp, st.load, st.return_warp
+    capacity, closing = inst.capacity, st.closing
     lat = 0.0
     warp = 0.0
     exc = 0.0
     for r in range(length.shape[0]):
         L = length[r]
-        lat += latency[r, L]
+        lat += latency[r, L] + closing[r]
         warp += warp_at[r, L] + return_warp[r]
         e = load[r, L] - capacity[r]
         if e > 0.0:
@@ -346,8 +547,9 @@ def _try_two(inst, st, ws, pen, ru, iu, insu, nu, ju, rv, iv, insv, nv, jv):  # 
     cv = _route_cost(inst, st, rv, pen)
     nu_cost = _eval_mod(inst, st, ru, iu, insu, nu, ju, ws.leave, pen)
     cnt[1] += 1
-    # The kept prefix of rv bounds its new cost from below (starts, warp, excess are >= 0).
-    if nu_cost - cu + st.latency[rv, iv] + pen.time_warp * st.warp[rv, iv] - cv >= -_threshold(cu + cv):
+    # The kept prefix of rv bounds its new cost from below (every stop's objective, warp and
+    # excess are >= 0).
+    if nu_cost - cu + st.objective[rv, iv] + pen.time_warp * st.warp[rv, iv] - cv >= -_threshold(cu + cv):
         return False
     nv_cost = _eval_mod(inst, st, rv, iv, insv, nv, jv, ws.leave, pen)
     cnt[1] += 1
@@ -389,10 +591,12 @@ def _relocations(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-
     u = st.routes[ru, pu]
     x = st.routes[ru, pu + 1] if pu < st.length[ru] else 0
     cu = _route_cost(inst, st, ru, pen)
-    # Removing from ru must pay for itself (inserting into rv never lowers its cost).
+    # Removing from ru must pay for itself when inserting into rv never lowers its cost
+    # (``inst.monotone``; idle time may drop when a customer fills a wait).
+    monotone = inst.monotone
     rem = _eval_mod(inst, st, ru, pu - 1, insa, 0, pu + 1, ws.leave, pen) - cu
     ws.counters[1] += 1
-    if rem < -_threshold(cu):
+    if rem < -_threshold(cu) or not monotone:
         insa[0] = u
         if _try_two(inst, st, ws, pen, ru, pu - 1, insb, 0, pu + 1, rv, pv, insa, 1, pv + 1):
             return True
@@ -400,7 +604,7 @@ def _relocations(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-
         return False
     rem2 = _eval_mod(inst, st, ru, pu - 1, insa, 0, pu + 2, ws.leave, pen) - cu
     ws.counters[1] += 1
-    if rem2 < -_threshold(cu):
+    if rem2 < -_threshold(cu) or not monotone:
         insa[0] = u
         insa[1] = x
         if _try_two(inst, st, ws, pen, ru, pu - 1, insb, 0, pu + 2, rv, pv, insa, 2, pv + 1):
@@ -721,7 +925,7 @@ def local_search(inst, st, ws, tour, rlen, order, pen, use_swap_star):  # type: 
     2-opt* (both orientations), insertion into an empty route, SWAP*. Route pairs untouched
     since a customer was last tested are skipped (move timestamps). ``tour``/``rlen`` are
     read and overwritten with the result; ``ws.counters`` hold the applied moves and move
-    evaluations. Returns (latency, warp, capacity excess, penalised cost).
+    evaluations. Returns (objective, warp, capacity excess, penalised cost).
     """
     K = rlen.shape[0]
     load_state(inst, st, tour, rlen)

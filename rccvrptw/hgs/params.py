@@ -80,8 +80,9 @@ class PenaltyParams:
         Penalty multiplier of the repair.
     initial_time_warp, initial_capacity
         Starting penalties per unit of time warp / capacity excess; ``None`` (default) derives
-        them from the instance (time warp: the largest route length ``n``, since one unit of
-        warp can save up to one unit of latency per later customer).
+        them from the instance (time warp: the largest route length ``n`` times the largest
+        per-unit time weight of the objective, since one unit of warp can save up to one unit
+        of time per later customer).
     """
 
     target_feasible: float = 0.2

@@ -1,9 +1,10 @@
 """Penalty weights of the relaxed search: the cost evaluator and the manager that adapts it.
 
-Infeasible plans are searched too, at a penalised cost ``latency + time_warp · warp +
-capacity · excess`` (Vidal et al. 2013). The :class:`PenaltyManager` owns the two weights:
-it hands out a :class:`CostEvaluator` and moves the weights towards a target share of
-feasible local-search outputs (as PyVRP's ``PenaltyManager``).
+Infeasible plans are searched too, at a penalised cost ``objective + time_warp · warp +
+capacity · excess`` (Vidal et al. 2013), the objective being the instance's weighted terms.
+The :class:`PenaltyManager` owns the two weights: it hands out a :class:`CostEvaluator` and
+moves the weights towards a target share of feasible local-search outputs (as PyVRP's
+``PenaltyManager``).
 """
 
 from __future__ import annotations
@@ -44,13 +45,13 @@ class CostEvaluator(NamedTuple):
     time_warp: float
     capacity: float
 
-    def penalised_cost(self, latency: float, warp: float, excess: float) -> float:
-        """``latency + time_warp · warp + capacity · excess``."""
-        return latency + self.time_warp * warp + self.capacity * excess
+    def penalised_cost(self, objective: float, warp: float, excess: float) -> float:
+        """``objective + time_warp · warp + capacity · excess``."""
+        return objective + self.time_warp * warp + self.capacity * excess
 
     def cost(self, individual: Individual) -> float:
-        """Penalised cost of ``individual`` (its latency when feasible)."""
-        return self.penalised_cost(individual.latency, individual.warp, individual.excess)
+        """Penalised cost of ``individual`` (its objective when feasible)."""
+        return self.penalised_cost(individual.objective, individual.warp, individual.excess)
 
     def boosted(self, factor: float) -> CostEvaluator:
         """Both weights multiplied by ``factor`` (the repair of an infeasible offspring)."""
@@ -60,17 +61,28 @@ class CostEvaluator(NamedTuple):
 def initial_penalties(inst: SearchInstance, params: PenaltyParams) -> CostEvaluator:
     """Starting weights: given ones, else derived from the instance.
 
-    One unit of time warp can save up to one unit of latency per later customer, so its
-    weight starts at ``n``; a unit of excess is priced like a route's worth of travel per
-    unit of the largest demand.
+    One unit of time warp can save up to one unit of time per later customer, each weighed by
+    at most the largest per-unit time weight of the objective (a customer's latency weight,
+    idle; 1 for the seed's), so its weight starts at ``n`` times that (at least 1); a unit of
+    excess is priced like a route's worth of travel per unit of the largest demand. When the
+    objective weighs idle time, distance or duration, a little warp or excess may save a whole
+    route's worth of them (two routes merged into one), so both weights are at least that
+    worth: travel times the distance weight, plus a route's time span (the latest ready time
+    plus its travel and service) times the idle and duration weights.
     """
     n, k = inst.num_customers, inst.num_slots
     tab = inst.tab
     scale = float(tab.deviated.max()) if tab.deviated.size else 1.0
-    time_warp = params.initial_time_warp if params.initial_time_warp is not None else float(max(1, n))
     per_route = max(1.0, n / k)
+    travel = per_route * max(scale, 1.0)
+    terms = inst.terms
+    span = float(tab.ready[1:].max()) + travel + per_route * float(tab.service[1:].max()) if n else 0.0
+    route_worth = terms.distance * travel + (terms.idle + terms.duration) * span
+    per_unit = max(float(terms.latency.max()), terms.idle)
+    auto_warp = max(1.0, n * per_unit, route_worth)
+    time_warp = params.initial_time_warp if params.initial_time_warp is not None else auto_warp
     largest_demand = float(tab.demand[1:].max())
-    auto = per_route * max(scale, 1.0) / largest_demand if largest_demand > 0 else _MAX_INITIAL_CAPACITY
+    auto = max(travel, route_worth) / largest_demand if largest_demand > 0 else _MAX_INITIAL_CAPACITY
     auto = max(MIN_PENALTY, min(_MAX_INITIAL_CAPACITY, auto))
     capacity = params.initial_capacity if params.initial_capacity is not None else auto
     return CostEvaluator(float(time_warp), float(capacity))

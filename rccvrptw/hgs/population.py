@@ -32,7 +32,7 @@ class Individual:
 
     tour: IntArray
     rlen: IntArray
-    latency: float
+    objective: float
     warp: float
     excess: float
     succ: IntArray = field(init=False, repr=False)
@@ -213,4 +213,4 @@ class Population:
 
     def feasible_members(self) -> list[Individual]:
         """Feasible individuals, best first."""
-        return sorted(self.feasible.members, key=lambda m: m.latency)
+        return sorted(self.feasible.members, key=lambda m: m.objective)

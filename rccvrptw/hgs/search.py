@@ -34,8 +34,8 @@ class SearchMethod(Protocol):
 
 def individual(inst: SearchInstance, tour: IntArray, rlen: IntArray, cost_evaluator: CostEvaluator) -> Individual:
     """The individual of ``tour`` cut into routes of lengths ``rlen`` (scheduled from scratch)."""
-    lat, warp, exc, _ = kernels.plan_totals(inst, tour, rlen, cost_evaluator)
-    return Individual(tour, rlen, float(lat), float(warp), float(exc))
+    obj, warp, exc, _ = kernels.plan_totals(inst, tour, rlen, cost_evaluator)
+    return Individual(tour, rlen, float(obj), float(warp), float(exc))
 
 
 class LocalSearch:
@@ -60,13 +60,13 @@ class LocalSearch:
         rlen = individual.rlen.copy()
         order = self.rng.permutation(np.arange(1, self.inst.num_customers + 1, dtype=np.int64))
         t0 = time.perf_counter()
-        lat, warp, exc, _ = kernels.local_search(
+        obj, warp, exc, _ = kernels.local_search(
             self.inst, self._state, self._work, tour, rlen, order, cost_evaluator, self.swap_star
         )
         self.time_s += time.perf_counter() - t0
         self.move_evaluations += int(self._work.counters[1])
         self.calls += 1
-        return Individual(tour, rlen, float(lat), float(warp), float(exc))
+        return Individual(tour, rlen, float(obj), float(warp), float(exc))
 
 
 class Split:

@@ -17,14 +17,15 @@ from rccvrptw.evaluate import Solution, assign_vehicles, verified
 from rccvrptw.hgs import kernels
 from rccvrptw.hgs.construction import nearest_feasible_routes
 from rccvrptw.hgs.genetic import GeneticAlgorithm, RunResult
-from rccvrptw.hgs.instance import SearchInstance, route_state, search_instance, workspace
+from rccvrptw.hgs.instance import DELAYED_DEPARTURE, SearchInstance, route_state, search_instance, workspace
 from rccvrptw.hgs.params import HgsParams
 from rccvrptw.hgs.penalty import CostEvaluator, PenaltyManager
 from rccvrptw.hgs.population import Individual, Population
 from rccvrptw.hgs.search import LocalSearch, individual
 from rccvrptw.hgs.statistics import IterationRecord
 from rccvrptw.hgs.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
-from rccvrptw.methods import Context, StoppingCriterion, latency_only
+from rccvrptw.methods import Context, StoppingCriterion
+from rccvrptw.objective import Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
@@ -40,6 +41,7 @@ DEFAULT_NO_IMPROVEMENT = 2000
 _DISPLAY_EVERY = 0.5
 
 _COMPILE_TIME: list[float] = []
+_WEIGHTED_COMPILE_TIME: list[float] = []
 
 
 @dataclass(frozen=True)
@@ -73,21 +75,31 @@ class HgsInfo:
 
 
 def supports(data: ProblemData) -> str | None:
-    """HGS handles nominal, box and budget uncertainty and any fleet, for the seed's objective."""
-    return latency_only("hgs", data)
+    """HGS handles nominal, box and budget uncertainty, any fleet and every weighted objective.
+
+    Every term of :class:`~rccvrptw.objective.Objective` is evaluated by the kernels as the
+    evaluator defines it; delayed departures are refused (every route leaves at 0 here).
+    """
+    if data.objective.delayed_departure:
+        return DELAYED_DEPARTURE
+    return None
 
 
 # ---------------------------------------------------------------------- compilation
 
 
-def compile_kernels(announce: Callable[[str], None] | None = None) -> float:
+def compile_kernels(announce: Callable[[str], None] | None = None, *, weighted: bool = False) -> float:
     """Compile (or load from numba's cache) every kernel on a tiny instance; seconds spent.
 
     The first call in a process pays the cost; later calls return 0. The search's time
     accounting starts after this. When the kernels are not cached yet, the wait is announced
-    through ``announce`` (see :func:`rccvrptw.compiled.announce_compile`).
+    through ``announce`` (see :func:`rccvrptw.compiled.announce_compile`). ``weighted``
+    prepares the kernels' variant for objectives other than the seed's instead
+    (:class:`~rccvrptw.hgs.instance.SearchInstance` ``composite``), compiled separately so that
+    the seed's search keeps its plain loops.
     """
-    if _COMPILE_TIME:
+    done = _WEIGHTED_COMPILE_TIME if weighted else _COMPILE_TIME
+    if done:
         return 0.0
     announce_compile(
         (kernels.local_search, kernels.split, nearest_feasible_routes), "the search kernels", "a minute", announce
@@ -97,9 +109,11 @@ def compile_kernels(announce: Callable[[str], None] | None = None) -> float:
     tiny = ProblemData.from_coordinates(
         pts, ready=[0, 0, 1, 0, 0], due=[50, 9, 9, 9, 9], capacity=[3, 2], epsilon=0.5, budget=1
     )
+    if weighted:
+        tiny = tiny.replace(objective=Objective(latency=1, idle=1, distance=1, duration=1))
     _exercise(search_instance(tiny), CostEvaluator(1.0, 1.0))
     elapsed = time.perf_counter() - t0
-    _COMPILE_TIME.append(elapsed)
+    done.append(elapsed)
     log.debug("hgs kernels ready in %.2f s", elapsed)
     if announce is not None and elapsed >= 1.0:
         announce(f"search kernels ready in {elapsed:.1f} s")
@@ -131,7 +145,7 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     combine (the first met stops the search).
     """
     table = _display_table(data) if ctx.display else None
-    compile_s = compile_kernels(announce=None if table is None else table.say)
+    compile_s = compile_kernels(announce=None if table is None else table.say, weighted=not data.latency_only)
     deadline = _deadline(ctx, compile_s)
     stop = _stopping(params, ctx, deadline)
     components = params.components
@@ -283,7 +297,7 @@ def _result(data: ProblemData, outcome: RunResult, info: HgsInfo) -> Result:
     )
     best = outcome.best
     for cand in ([best] if best is not None else []) + [m for m in outcome.feasible if m is not best]:
-        ev = verified(data, Solution(cand.routes()), cand.latency, "hgs", feasible=False)
+        ev = verified(data, Solution(cand.routes()), cand.objective, "hgs", feasible=False)
         if ev.feasible:
             return dataclasses.replace(
                 none_found,

@@ -17,7 +17,7 @@ __all__ = ["IterationRecord", "Statistics"]
 
 @dataclass(frozen=True)
 class IterationRecord:
-    """One iteration: costs are penalised for the sub-populations, plain latency for ``best``."""
+    """One iteration: costs are penalised for the sub-populations, the objective (unpenalised) for ``best``."""
 
     iteration: int
     runtime_s: float
