@@ -40,16 +40,13 @@ class Terms(NamedTuple):
     latency
         Per node, the latency weight times the customer's priority (depot 0).
     idle, distance, duration
-        The weights of the other terms.
-    travel
-        Nominal travel times ``d̄`` (what the distance term sums), ``(n+1, n+1)``.
+        The weights of the other terms (measured on layer 0 of the tables, on ``tab.base``).
     """
 
     latency: FloatArray
     idle: float
     distance: float
     duration: float
-    travel: FloatArray
 
 
 class SearchInstance(NamedTuple):
@@ -179,21 +176,21 @@ def neighbours(tab: Tables, params: NeighbourhoodParams | None = None) -> tuple[
 def search_instance(data: ProblemData, params: NeighbourhoodParams | None = None) -> SearchInstance:
     """The :class:`SearchInstance` of ``data``: tables, vehicle slots, neighbours, objective weights.
 
-    The tables are the ``"worst"`` view, except for a box whose objective weighs idle time or
-    duration: those are measured on the nominal schedule, so the ``"evaluate"`` view keeps it
-    as layer 0 (two layers instead of one). Under every other set layer 0 is nominal already.
+    The tables are the ``"worst"`` view, except for a box whose objective weighs idle time,
+    distance or duration: those are measured on the nominal schedule, so the ``"evaluate"``
+    view keeps it as layer 0 and ``d̄`` as ``base`` (two layers instead of one). Under every
+    other set layer 0 and ``base`` are nominal already.
     """
     obj = data.objective
     if obj.delayed_departure:
         raise InputError(DELAYED_DEPARTURE)
-    nominal_layer = obj.idle > 0 or obj.duration > 0
+    nominal_layer = obj.idle > 0 or obj.distance > 0 or obj.duration > 0
     tab = tables(data, "evaluate" if nominal_layer else "worst")
     slots = np.array(data.vehicles_by_capacity, dtype=np.int64)[: max(1, min(data.num_vehicles, data.num_customers))]
     capacity = np.ascontiguousarray(np.asarray(data.capacity, dtype=np.float64)[slots])
     neigh, count = neighbours(tab, params)
-    travel = np.array(data.travel_time, dtype=np.float64)
-    terms = Terms(obj.latency * np.array(data.priority, dtype=np.float64), obj.idle, obj.distance, obj.duration, travel)
-    monotone = obj.idle == 0 and (obj.distance == 0 or _triangle_inequality(travel))
+    terms = Terms(obj.latency * np.array(data.priority, dtype=np.float64), obj.idle, obj.distance, obj.duration)
+    monotone = obj.idle == 0 and (obj.distance == 0 or _triangle_inequality(np.asarray(data.travel_time)))
     composite = None if data.latency_only else True
     return SearchInstance(tab, capacity, slots, neigh, count, composite, terms, bool(monotone))
 

@@ -68,12 +68,13 @@ def _serve(tab, terms, prev, v, leave_in, leave_out):  # type: ignore[no-untyped
     (the stop's weighted objective, its warp), for an objective other than the seed's.
 
     ``latency[v]`` × the worst-case start + the idle weight × the nominal wait (layer 0) + the
-    distance weight × ``d̄[prev, v]``; the wait is ``ready − arrival`` when positive, the
-    evaluator's ``start − arrival`` to the bit.
+    distance weight × ``d̄[prev, v]`` (``tab.base``: nominal whenever those terms weigh, see
+    :func:`~rccvrptw.hgs.instance.search_instance`); the wait is ``ready − arrival`` when
+    positive, the evaluator's ``start − arrival`` to the bit.
     """
     arrival = leave_in[0] + tab.base[prev, v]
     s, w = advance(tab, prev, v, leave_in, leave_out, True)
-    cost = terms.latency[v] * s + terms.distance * terms.travel[prev, v]
+    cost = terms.latency[v] * s + terms.distance * tab.base[prev, v]
     ready = tab.ready[v]
     if ready > arrival:
         cost += terms.idle * (ready - arrival)
@@ -93,7 +94,7 @@ def _close(tab, terms, leave, last):  # type: ignore[no-untyped-def]
     cost = 0.0
     if tab.return_to_depot:
         end += tab.base[last, 0]
-        cost = terms.distance * terms.travel[last, 0]
+        cost = terms.distance * tab.base[last, 0]
     return cost + terms.duration * end, warp
 
 
@@ -361,9 +362,10 @@ def _update_route_weighted(inst, st, r):  # type: ignore[no-untyped-def]
 @njit(cache=True, inline="always")
 def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
     L = st.length[r]
-    return _penalised(
-        st.objective[r, L] + st.closing[r], st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen
-    )
+    obj = st.objective[r, L]
+    if inst.composite is not None:
+        obj += st.closing[r]
+    return _penalised(obj, st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen)
 
 
 @njit(cache=True)
@@ -592,8 +594,9 @@ def _relocations(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-
     x = st.routes[ru, pu + 1] if pu < st.length[ru] else 0
     cu = _route_cost(inst, st, ru, pen)
     # Removing from ru must pay for itself when inserting into rv never lowers its cost
-    # (``inst.monotone``; idle time may drop when a customer fills a wait).
-    monotone = inst.monotone
+    # (``inst.monotone``, always so for the seed's objective; idle time may drop when a
+    # customer fills a wait).
+    monotone = inst.composite is None or inst.monotone
     rem = _eval_mod(inst, st, ru, pu - 1, insa, 0, pu + 1, ws.leave, pen) - cu
     ws.counters[1] += 1
     if rem < -_threshold(cu) or not monotone:
