@@ -17,11 +17,12 @@ before. The three hot kernels (``_eval_mod``, ``_update_route``, ``_split_from``
 ``inst.composite is not None`` once per call: for the seed's they run the plain
 :func:`~rccvrptw.schedule_jit.advance` loops, otherwise they hand the call to a ``*_weighted``
 twin whose steps are :func:`_serve` and :func:`_close`. numba decides that test when it
-compiles (the field is ``None`` or ``True``, two types), so the seed's kernels carry no trace
-of the other terms; every variant tried with a flag tested at run time — in the loops, or once
-per call — made the seed's search 1.3-2x slower (measured on R101), which is why the loops are
-written twice and the kernels compiled twice (the second variant only once another objective
-is solved, then cached).
+compiles (the field is ``None`` or ``True``, two types), and the twins are called through
+stubs that compile to nothing for the seed's type, so the seed's kernels neither run nor
+compile the other terms' loops; every variant tried with a flag tested at run time — in the
+loops, or once per call — made the seed's search 1.3-2x slower (measured on R101), which is
+why the loops are written twice and the kernels compiled twice (the second variant only once
+another objective is solved, then cached).
 
 The local search keeps, for every route, prefix data per position (:class:`~rccvrptw.hgs.instance.RouteState`
 ``st``): the departure layers, cumulative objective, warp and load. A move rewrites a route as
@@ -35,7 +36,8 @@ waiting is not a sum of arc costs, so no cheaper decomposition exists in general
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from rccvrptw.schedule import IMPROVEMENT
 from rccvrptw.schedule_jit import advance, depart, return_lateness
@@ -170,7 +172,7 @@ def _any_finite(f, i, kmax):  # type: ignore[no-untyped-def]
 def _split_from(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
     """Relax every route ``tour[i..j]`` out of label column ``i`` of the split."""
     if inst.composite is not None:
-        _split_from_weighted(inst, tour, pen, max_load, f, pred, buf, i, kmax)
+        _split_from_weighted_call(inst, tour, pen, max_load, f, pred, buf, i, kmax)
         return
     tab = inst.tab
     cap = inst.capacity
@@ -304,7 +306,7 @@ def ox_crossover(p1, p2, a, b, out):  # type: ignore[no-untyped-def]
 def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
     """Recompute the prefix data of route ``r``."""
     if inst.composite is not None:
-        _update_route_weighted(inst, st, r)
+        _update_route_weighted_call(inst, st, r)
         return
     tab = inst.tab
     routes, leave, latency, warp, load = st.routes, st.leave, st.objective, st.warp, st.load
@@ -372,7 +374,7 @@ def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
 def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of route ``r`` rewritten as ``r[1..i] + ins[:nins] + r[j..L]``."""
     if inst.composite is not None:
-        return _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen)
+        return _eval_mod_weighted_call(inst, st, r, i, ins, nins, j, buf, pen)
     tab = inst.tab
     demand = tab.demand
     routes, leave, latency, warp_at, load_at = st.routes, st.leave, st.objective, st.warp, st.load
@@ -463,6 +465,57 @@ def _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[
         obj += c
         warp += w
     return _penalised(obj, warp, load, capacity, pen)
+
+
+# The calls of the ``*_weighted`` twins are typed only for the weighted variant: for the seed's
+# (``inst.composite`` typed ``None``) the stub below compiles to nothing, so the seed's kernels
+# neither run nor compile the weighted loops (which would cost half as much compile time again).
+
+
+def _seed_variant(inst) -> bool:  # type: ignore[no-untyped-def]
+    """Whether the numba type ``inst`` is a :class:`SearchInstance` of the seed's objective."""
+    if not isinstance(inst, types.BaseNamedTuple):
+        return False
+    fields, members = getattr(inst, "fields", ()), getattr(inst, "types", ())
+    return "composite" in fields and isinstance(members[fields.index("composite")], types.NoneType)
+
+
+def _split_from_weighted_call(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
+    """:func:`_split_from_weighted` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_split_from_weighted_call)
+def _split_from_weighted_call_impl(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
+    if _seed_variant(inst):
+        return lambda inst, tour, pen, max_load, f, pred, buf, i, kmax: None
+    return lambda inst, tour, pen, max_load, f, pred, buf, i, kmax: _split_from_weighted(
+        inst, tour, pen, max_load, f, pred, buf, i, kmax
+    )
+
+
+def _update_route_weighted_call(inst, st, r):  # type: ignore[no-untyped-def]
+    """:func:`_update_route_weighted` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_update_route_weighted_call)
+def _update_route_weighted_call_impl(inst, st, r):  # type: ignore[no-untyped-def]
+    if _seed_variant(inst):
+        return lambda inst, st, r: None
+    return lambda inst, st, r: _update_route_weighted(inst, st, r)
+
+
+def _eval_mod_weighted_call(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
+    """:func:`_eval_mod_weighted` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_eval_mod_weighted_call)
+def _eval_mod_weighted_call_impl(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
+    if _seed_variant(inst):
+        return lambda inst, st, r, i, ins, nins, j, buf, pen: 0.0
+    return lambda inst, st, r, i, ins, nins, j, buf, pen: _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen)
 
 
 @njit(cache=True)
