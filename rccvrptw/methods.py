@@ -32,7 +32,6 @@ __all__ = [
     "Method",
     "StoppingCriterion",
     "get_method",
-    "latency_only",
     "method_names",
     "register_method",
 ]
@@ -160,20 +159,3 @@ def get_method(name: str) -> Method:
     method = getattr(importlib.import_module(module), attr)
     _LOADED[name] = method
     return method
-
-
-def latency_only(method: str, data: ProblemData) -> str | None:
-    """Why ``method``, which optimises the seed's objective alone, cannot solve ``data`` (or ``None``).
-
-    The seed's objective is unweighted latency with every route leaving at time 0
-    (``data.latency_only``); other objectives (:class:`~rccvrptw.objective.Objective`) need a
-    method that honours them.
-    """
-    if data.latency_only:
-        return None
-    weights = "" if data.objective.is_latency else f" {data.objective.describe()}"
-    priorities = " with customer priorities" if not bool((data.priority[1:] == 1.0).all()) else ""
-    return (
-        f"method {method!r} optimises unweighted latency only, not the objective{weights}{priorities}; "
-        "use method='enumerate' (tiny instances)"
-    )

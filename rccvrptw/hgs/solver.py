@@ -78,10 +78,17 @@ def supports(data: ProblemData) -> str | None:
     """HGS handles nominal, box and budget uncertainty, any fleet and every weighted objective.
 
     Every term of :class:`~rccvrptw.objective.Objective` is evaluated by the kernels as the
-    evaluator defines it; delayed departures are refused (every route leaves at 0 here).
+    evaluator defines it; delayed departures are refused (every route leaves at 0 here), and
+    so are term limits (:attr:`Objective.limits`).
     """
     if data.objective.delayed_departure:
         return DELAYED_DEPARTURE
+    if data.objective.limits:
+        return (
+            f"method 'hgs' optimises weighted terms, not term limits ({data.objective.describe()}): "
+            "a limit is a constraint its penalties do not model; use method='bp' or 'milp' "
+            "(exact, under 150 customers), or weigh the term instead"
+        )
     return None
 
 
