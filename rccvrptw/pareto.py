@@ -2,16 +2,18 @@ r"""Pareto fronts of two objective terms: :func:`pareto`.
 
 Two methods, chosen by the solver that runs them:
 
-**The ε-constraint method, exact** (``bp``, ``milp``, ``enumerate``). Both ends are
-lexicographic optima: ``A`` minimises ``f1``, then ``f2`` among plans of that ``f1``; ``B`` the
-other way round. From ``A`` it walks towards ``B``: minimise ``f1`` subject to the limit
-``f2 ≤ L`` (:attr:`rccvrptw.objective.Objective.limits`), then ``f2`` subject to
-``f1 ≤ f1*``, so that each point is non-dominated and not only weakly so. With
-``points=None`` the next limit is just below the last point's ``f2`` (by ``resolution`` of the
-``f2`` range), which finds every non-dominated point at least that far apart: the whole front.
-With ``points=N`` the limits are ``N − 2`` evenly spaced values between the ends, and each
-finds the front point just below it. A point is *proven* when every solve behind it proved
-optimality.
+**The ε-constraint method, exact** (``bp``, ``milp``, ``enumerate``). With ``points=None``
+(the whole front) it walks from ``A``, the least ``f1``: each step minimises ``f1`` subject to
+the limit ``f2 ≤ L`` (:attr:`rccvrptw.objective.Objective.limits`), ``L`` a step (``resolution``
+times ``A``'s ``f2``) below the last point's ``f2``, until no plan meets the limit. A point
+minimises ``f1`` among the plans of no more ``f2``; a plan of equal ``f1`` and less ``f2`` is
+what the next step finds, and dominated points are dropped, so the walk finds every
+non-dominated point at least a step apart in ``f2`` — with one solve per point. A point is
+*proven* when its solve proved optimality and the solve after it ended. ``within`` stops the
+walk where ``f1`` leaves a window above its optimum. With ``points=N`` both ends are
+lexicographic optima (``A``: least ``f1``, then least ``f2`` at that ``f1``; ``B`` the other way
+round) and ``N − 2`` evenly spaced limits between them each give the point just below
+(minimise ``f1``, then ``f2`` at that ``f1``); a point is proven when both its solves were.
 
 **Weighted sums, approximate** (``hgs``, the only choice beyond the exact methods' size). The
 plans of ``(1 − w) f1/s1 + w f2/s2`` for ``points`` evenly spaced ``w`` (the ends included;
@@ -32,6 +34,7 @@ multi-objective mathematical programming problems (lexicographic ends, non-domin
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -156,8 +159,8 @@ def pareto(
         Seconds for the whole front (``None``: none; required for HGS). Each solve gets what
         is left; when it runs out the front so far is returned with ``complete=False``.
     resolution
-        Exact fronts with ``points=None``: points closer than this fraction of the ``f2``
-        range are not told apart.
+        Exact fronts with ``points=None``: the step of the walk, as a fraction of ``f2`` at the
+        first end (points closer than that in ``f2`` are not told apart).
     within
         Exact fronts: only the points whose ``f1`` is at most ``(1 + within)`` times its
         optimum (``0.05``: 5 % above it), walked from ``A`` without solving for ``B`` — the
@@ -284,9 +287,10 @@ def _non_dominated(points: list[FrontPoint], pair: tuple[str, str], larger_secon
     f1, f2 = pair
     sign = -1.0 if larger_second else 1.0
 
-    def dominates(a: FrontPoint, b: FrontPoint) -> bool:
+    def dominates(a: FrontPoint, b: FrontPoint) -> bool:  # values within the limits' slack are equal
         a1, a2, b1, b2 = a.values[f1], sign * a.values[f2], b.values[f1], sign * b.values[f2]
-        return a1 <= b1 and a2 <= b2 and (a1 < b1 or a2 < b2)
+        t1, t2 = _tolerance(b1), _tolerance(b2)
+        return a1 <= b1 + t1 and a2 <= b2 + t2 and (a1 < b1 - t1 or a2 < b2 - t2)
 
     kept = [p for p in points if not any(dominates(q, p) for q in points if q is not p)]
     unique: dict[tuple[float, float], FrontPoint] = {}
@@ -299,7 +303,7 @@ def _non_dominated(points: list[FrontPoint], pair: tuple[str, str], larger_secon
 
 
 class _EpsilonConstraint:
-    """The exact front: lexicographic ends, then limits on ``f2`` from ``A`` towards ``B``."""
+    """The exact front: a walk of limits on ``f2`` from ``A``, or a grid between lexicographic ends."""
 
     def __init__(
         self,
@@ -314,45 +318,68 @@ class _EpsilonConstraint:
         self.messages: list[str] = []
 
     def run(self, points: int | None, resolution: float, within: float | None) -> Front:
+        if points is None:
+            return self.walk(resolution, within)
         f1, f2 = self.pair
         a = self.lexicographic(f1, f2, {})
         if not isinstance(a, FrontPoint):
             return self.front(complete=False)
-        if within is not None:  # no far end: walk until f1 leaves the window
-            upper = a.values[f1] * (1.0 + within) + _tolerance(a.values[f1])
-            return self.front(complete=self.walk(a, 0.0, resolution * a.values[f2], {f1: upper}))
         b = self.lexicographic(f2, f1, {})
         if not isinstance(b, FrontPoint):
             return self.front(complete=False)
         low, high = b.values[f2], a.values[f2]
         if high - low <= _tolerance(high):
             return self.front(complete=True)
-        if points is None:
-            complete = self.walk(a, low, resolution * (high - low), {})
-        else:
-            complete = self.grid([float(v) for v in np.linspace(low, high, points)[1:-1][::-1]])
-        return self.front(complete=complete)
+        return self.front(complete=self.grid([float(v) for v in np.linspace(low, high, points)[1:-1][::-1]]))
 
-    def walk(self, start: FrontPoint, low: float, step: float, window: dict[str, float]) -> bool:
-        """Every point: the next limit is ``step`` below the last point's ``f2``, down to ``low``.
+    def walk(self, resolution: float, within: float | None) -> Front:
+        """Every point, from ``A``: minimise ``f1`` under ``f2 ≤`` the last point's ``f2`` minus a step.
 
-        Returns whether the walk got to the end (``low``, or no plan left under the limits)
-        rather than being stopped by the clock.
+        One solve per point, no second stage: a point ``P`` minimises ``f1`` among plans with
+        ``f2 ≤ f2(P)``, and a plan of the same ``f1`` and less ``f2`` (which would dominate it)
+        is what the next solve finds; the front keeps the non-dominated ones. So a point is
+        proven once its own solve proved optimality *and* the next solve ended (with a plan,
+        or proving there is none). The walk ends when no plan meets the next limit.
         """
         f1, f2 = self.pair
-        last = start
+        last = self.single({})
+        if not isinstance(last, int):
+            return self.front(complete=False)
+        start = self.points[last]
+        window = {} if within is None else {f1: start.values[f1] * (1.0 + within) + _tolerance(start.values[f1])}
+        step = resolution * start.values[f2]  # every term is >= 0: the f2 range is at most f2(A)
         while True:
-            limit = last.values[f2] - max(step, 2.0 * _tolerance(last.values[f2]))
-            if limit < low - _tolerance(low):
-                return True
-            point = self.lexicographic(f1, f2, {**window, f2: limit})
-            if point is _NO_PLAN:
-                return True
-            if not isinstance(point, FrontPoint):
-                return False
-            if point.values[f2] <= low + _tolerance(low):
-                return True
-            last = point
+            limit = self.points[last].values[f2] - max(step, 2.0 * _tolerance(self.points[last].values[f2]))
+            following = _NO_PLAN if limit < 0.0 else self.single({**window, f2: limit})
+            if following is _STOPPED:
+                return self.front(complete=False)
+            self.settle(last)
+            if following is _NO_PLAN:
+                return self.front(complete=True)
+            assert isinstance(following, int)
+            last = following
+
+    def single(self, limits: dict[str, float]) -> int | object:
+        """Minimise ``f1`` under ``limits``: the index of the new point (unproven until settled), or a sentinel."""
+        f1, f2 = self.pair
+        res = self.solve(_weights(f1, f2, 1.0, 0.0), limits, None)
+        if not isinstance(res, Result):
+            return res
+        self.points.append(self.point(res, False, res.runtime_s))
+        return len(self.points) - 1
+
+    def settle(self, index: int) -> None:
+        """Point ``index`` is proven when its own solve was: the solve after it has ended."""
+        point = self.points[index]
+        self.points[index] = dataclasses.replace(point, proven=point.result.status == "optimal")
+        if self.on_point is not None:
+            self.on_point(self.front(complete=False))
+
+    def point(self, res: Result, proven: bool, runtime: float) -> FrontPoint:
+        assert res.evaluation is not None
+        terms = res.evaluation.terms
+        f1, f2 = self.pair
+        return FrontPoint({f1: terms[f1], f2: terms[f2]}, terms, proven, res, runtime)
 
     def grid(self, limits: Sequence[float]) -> bool:
         f1, f2 = self.pair
@@ -371,16 +398,9 @@ class _EpsilonConstraint:
         assert best is not None and one.solution is not None
         two = self.solve(_weights(first, second, 0.0, 1.0), {**limits, first: best + _tolerance(best)}, one.solution)
         final = two if isinstance(two, Result) else one
-        proven = one.status == "optimal" and final is two and two.status == "optimal"
-        assert final.evaluation is not None
-        terms = final.evaluation.terms
-        point = FrontPoint(
-            values={self.pair[0]: terms[self.pair[0]], self.pair[1]: terms[self.pair[1]]},
-            terms=terms,
-            proven=proven,
-            result=final,
-            runtime_s=one.runtime_s + (two.runtime_s if isinstance(two, Result) else 0.0),
-        )
+        proven = one.status == "optimal" and isinstance(two, Result) and two.status == "optimal"
+        runtime = one.runtime_s + (two.runtime_s if isinstance(two, Result) else 0.0)
+        point = self.point(final, proven, runtime)
         self.points.append(point)
         if self.on_point is not None:
             self.on_point(self.front(complete=False))

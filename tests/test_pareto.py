@@ -176,3 +176,18 @@ def test_cli_bad_input_exits_2(extra: list[str], match: str, capsys) -> None:
 def test_front_rows_are_finite(rc_207_4: rc.ProblemData) -> None:
     table = pareto(rc_207_4, ("idle", "duration")).to_frame()
     assert all(math.isfinite(v) for v in table["idle"]) and all(math.isfinite(v) for v in table["duration"])
+
+
+def test_hgs_front_is_weighted_sums_flagged_approximate(rc_207_4: rc.ProblemData) -> None:
+    """HGS (beyond the exact methods' size, or asked for): weighted sums, no point proven, each plan
+    feasible and scored as the evaluator scores it, none dominating another."""
+    front = pareto(rc_207_4, ("latency", "idle"), method="hgs", points=3, time_limit=6)
+    assert not front.exact and front.method == "hgs" and front.points
+    for p in front.points:
+        ev = rc.evaluate(rc_207_4, p.solution)
+        assert not p.proven and ev.feasible
+        assert p.values == pytest.approx({"latency": ev.terms["latency"], "idle": ev.terms["idle"]})
+    values = [(p.values["latency"], p.values["idle"]) for p in front.points]
+    assert all(not (a <= c and b <= d and (a, b) != (c, d)) for a, b in values for c, d in values)
+    exact = {round(p.values["latency"], 4) for p in pareto(rc_207_4).points}
+    assert round(front.points[0].values["latency"], 4) in exact  # the latency end: HGS finds the optimum here
