@@ -81,6 +81,10 @@ class Objective:
     def __hash__(self) -> int:
         return hash((*self.weights.values(), self.delayed_departure, *self.limits.items()))
 
+    def __reduce__(self) -> tuple[type[Objective], tuple[Any, ...]]:
+        # the read-only view of the limits does not pickle; a plain dict does (worker processes)
+        return (Objective, (*self.weights.values(), self.delayed_departure, dict(self.limits)))
+
     @classmethod
     def parse(cls, text: str, *, delayed_departure: bool = False, limits: str | None = None) -> Objective:
         """``"latency=1,idle=0.5"`` (any subset of :data:`TERMS`; those not named weigh 0).

@@ -3,8 +3,10 @@ departure against a fine grid, enumeration against brute force, and methods that
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -260,6 +262,7 @@ def test_limits_parse_and_round_trip() -> None:
     assert obj.describe() == "latency=1, idle <= 120, distance <= 300"
     assert obj.limited(idle=50).limits == {"idle": 50.0, "distance": 300.0}
     assert not obj.is_latency
+    assert pickle.loads(pickle.dumps(obj)) == obj and copy.deepcopy(obj) == obj  # worker processes
 
 
 @pytest.mark.parametrize("method", ["hgs"])
