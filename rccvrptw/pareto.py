@@ -4,7 +4,7 @@ Two methods, chosen by the solver that runs them:
 
 **The ε-constraint method, exact** (``bp``, ``milp``, ``enumerate``). With ``points=None``
 (the whole front) it walks from ``A``, the least ``f1``: each step minimises ``f1`` subject to
-the limit ``f2 ≤ L`` (:attr:`rccvrptw.objective.Objective.limits`), ``L`` a step (``resolution``
+the limit ``f2 ≤ L`` (``Objective.limits``), ``L`` a step (``resolution``
 times ``A``'s ``f2``) below the last point's ``f2``, until no plan meets the limit. A point
 minimises ``f1`` among the plans of no more ``f2``; a plan of equal ``f1`` and less ``f2`` is
 what the next step finds, and dominated points are dropped, so the walk finds every
@@ -153,7 +153,7 @@ def pareto(
     values
         The ε values of a robustness front (required there, refused otherwise).
     method
-        ``"auto"``: the exact method :func:`rccvrptw.choose_method` picks, or HGS beyond the
+        ``"auto"``: the exact method :func:`rccvrptw.solve.choose_method` picks, or HGS beyond the
         exact methods' size; or ``"bp"``, ``"milp"``, ``"enumerate"``, ``"hgs"``.
     time_limit
         Seconds for the whole front (``None``: none; required for HGS). Each solve gets what

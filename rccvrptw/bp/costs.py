@@ -87,7 +87,7 @@ def _frozen(a: FloatArray) -> FloatArray:
 def term_costs(data: ProblemData, name: str) -> RouteCosts:
     """The :class:`RouteCosts` of term ``name`` alone at weight 1: a route's value of that term.
 
-    The coefficients of a term limit's row in the master (:attr:`Objective.limits`).
+    The coefficients of a term limit's row in the master (``Objective.limits``).
     """
     unit = {term: float(term == name) for term in TERMS}
     costs = route_costs(data)

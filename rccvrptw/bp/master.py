@@ -86,7 +86,7 @@ class Master:
         # thresholds[t]: a route needs a vehicle of capacity >= caps[t] when load > thresholds[t]
         self.thresholds = np.array([*self.caps[1:], -1.0], dtype=np.float64)
         self.K = data.num_vehicles
-        #: Term limits (:attr:`Objective.limits`): one row ``Σ_r term_r λ_r ≤ limit`` each, after the fleet rows.
+        #: Term limits (``Objective.limits``): one row ``Σ_r term_r λ_r ≤ limit`` each, after the fleet rows.
         self.limits = dict(data.objective.limits)
         self.limit_costs = [term_costs(data, name) for name in self.limits]
         self.num_rows = n + len(self.caps) + len(self.limits)

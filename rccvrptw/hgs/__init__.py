@@ -17,7 +17,7 @@ from typing import Any
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution
 from rccvrptw.hgs.genetic import GeneticAlgorithm, RunResult
-from rccvrptw.hgs.instance import SearchInstance, search_instance
+from rccvrptw.hgs.instance import SearchInstance, Terms, search_instance
 from rccvrptw.hgs.params import (
     HgsParams,
     NeighbourhoodParams,
@@ -64,6 +64,7 @@ __all__ = [
     "Split",
     "Statistics",
     "StoppingCriterion",
+    "Terms",
     "broken_pairs_distance",
     "compile_kernels",
     "search_instance",

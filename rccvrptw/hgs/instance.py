@@ -33,7 +33,7 @@ IntArray = NDArray[np.int64]
 
 
 class Terms(NamedTuple):
-    """The objective's weights as the compiled search reads them (:mod:`rccvrptw.hgs.kernels`).
+    """The objective's weights as the compiled search reads them (``rccvrptw.hgs.kernels``).
 
     Attributes
     ----------

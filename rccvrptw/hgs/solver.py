@@ -79,7 +79,7 @@ def supports(data: ProblemData) -> str | None:
 
     Every term of :class:`~rccvrptw.objective.Objective` is evaluated by the kernels as the
     evaluator defines it; delayed departures are refused (every route leaves at 0 here), and
-    so are term limits (:attr:`Objective.limits`).
+    so are term limits (``Objective.limits``).
     """
     if data.objective.delayed_departure:
         return DELAYED_DEPARTURE

@@ -432,7 +432,7 @@ def _add_weighted_objective(m: pyo.ConcreteModel, net: _Network, terms: _Terms) 
     bounded by ``sn ≥ t + …``, and the model's least value over ``t`` is the least cost over
     the departures, :func:`rccvrptw.evaluate.best_departure`'s.
 
-    **Term limits** (:attr:`Objective.limits`, never with delayed departures) are rows
+    **Term limits** (``Objective.limits``, never with delayed departures) are rows
     ``term ≤ limit`` on the same expressions. Every variable of a term's expression sits at or
     above its true value and the expression grows with it, so the row holds for some values of
     the variables exactly when it holds for the true schedule: the limit is exact too.
@@ -453,7 +453,7 @@ def _add_weighted_objective(m: pyo.ConcreteModel, net: _Network, terms: _Terms) 
 def _weighted_terms(m: pyo.ConcreteModel, net: _Network, terms: _Terms, weights: Mapping[str, float]) -> Any:
     """``Σ weights[term] · term`` as a linear expression (terms not in ``weights`` weigh 0).
 
-    The objective uses the objective's weights; a term limit (:attr:`Objective.limits`) is
+    The objective uses the objective's weights; a term limit (``Objective.limits``) is
     the row ``term ≤ limit``, the expression of weight 1 on that term alone.
     """
     latency, idle, distance, duration = (float(weights.get(name, 0.0)) for name in TERMS)
