@@ -108,9 +108,11 @@ def compile_kernels(announce: Callable[[str], None] | None = None, *, weighted: 
     done = _WEIGHTED_COMPILE_TIME if weighted else _COMPILE_TIME
     if done:
         return 0.0
-    announce_compile(
-        (kernels.local_search, kernels.split, nearest_feasible_routes), "the search kernels", "a minute", announce
-    )
+    dispatchers: tuple[object, ...] = (kernels.local_search, kernels.split, nearest_feasible_routes)
+    if weighted:  # the twins exist only in the weighted variant: their cache says whether it is compiled
+        dispatchers += (kernels._eval_mod_weighted, kernels._update_route_weighted, kernels._split_from_weighted)
+    what = "the search kernels for weighted objectives" if weighted else "the search kernels"
+    announce_compile(dispatchers, what, "a minute", announce)
     t0 = time.perf_counter()
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]])
     tiny = ProblemData.from_coordinates(
