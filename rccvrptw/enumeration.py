@@ -88,15 +88,21 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
     return cost, seq
 
 
+def _subset_loads(data: ProblemData) -> list[float]:
+    """The demand of every subset of customers, by mask (bit ``i-1`` = customer ``i``)."""
+    demand = data.demand.tolist()
+    load = [0.0] * (1 << data.num_customers)
+    for mask in range(1, 1 << data.num_customers):
+        low = mask & -mask
+        load[mask] = load[mask ^ low] + demand[low.bit_length()]
+    return load
+
+
 def _combine(data: ProblemData, cost: list[float], deadline: float) -> tuple[float, list[int]]:
     """Best assignment of disjoint subsets to vehicles covering every customer."""
     n = data.num_customers
     full = (1 << n) - 1
-    demand = data.demand.tolist()
-    load = [0.0] * (1 << n)
-    for mask in range(1, 1 << n):
-        low = mask & -mask
-        load[mask] = load[mask ^ low] + demand[low.bit_length()]
+    load = _subset_loads(data)
     f = [math.inf] * (1 << n)
     f[0] = 0.0
     choice: list[list[int]] = []
@@ -173,11 +179,7 @@ def _combine_limited(data: ProblemData, deadline: float) -> tuple[float, list[tu
     routes = _limited_routes(data, deadline)
     over_limits = data.objective.within_limits
     names = list(data.objective.limits)
-    demand = data.demand.tolist()
-    load = [0.0] * (1 << n)
-    for mask in range(1, 1 << n):
-        low = mask & -mask
-        load[mask] = load[mask ^ low] + demand[low.bit_length()]
+    load = _subset_loads(data)
     f: list[list[_Label]] = [[] for _ in range(1 << n)]
     f[0] = [(0.0, tuple(0.0 for _ in names), ())]
     for cap in sorted(data.capacity.tolist()):

@@ -273,6 +273,7 @@ class _Clock:
         return None if self.limit is None else self.limit - self.elapsed()
 
     def out(self) -> bool:
+        """Whether the limit has run out."""
         left = self.left()
         return left is not None and left <= 0.0
 
@@ -408,10 +409,10 @@ class _EpsilonConstraint:
 
     def solve(self, weights: Objective, limits: dict[str, float], start: Solution | None) -> Result | object:
         """One solve under the front's clock: its result with a plan, :data:`_NO_PLAN` or :data:`_STOPPED`."""
-        left = self.clock.left()
-        if left is not None and left <= 0.0:
+        if self.clock.out():
             self.messages.append("time limit reached")
             return _STOPPED
+        left = self.clock.left()
         objective = weights.limited(**{**self.data.objective.limits, **limits})
         data = self.data.replace(objective=objective)
         if start is not None and self.method != "enumerate":
@@ -466,10 +467,10 @@ def _weighted_sums(
     share = None if clock.limit is None else clock.limit / points
 
     def run(objective: Objective) -> FrontPoint | None:
-        left = clock.left()
-        if left is not None and left <= 0.0:
+        if clock.out():
             messages.append("time limit reached")
             return None
+        left = clock.left()
         limit = left if share is None or left is None else min(share, left)
         res = solve(data.replace(objective=objective.limited(**data.objective.limits)), method, time_limit=limit)
         if res.evaluation is None or not res.evaluation.feasible:
@@ -516,11 +517,11 @@ def _robustness_front(
     complete = True
     base = data.replace(objective=_weights(f1, f1, 1.0, 0.0).limited(**data.objective.limits))
     for eps in sorted(float(v) for v in values):
-        left = clock.left()
-        if left is not None and left <= 0.0:
+        if clock.out():
             messages.append("time limit reached")
             complete = False
             break
+        left = clock.left()
         variant = base.replace(epsilon=eps, budget=None)
         res = solve(variant, _method_for(variant, method) if method == "auto" else method, time_limit=left)
         if res.evaluation is None or not res.evaluation.feasible:
