@@ -22,7 +22,17 @@ from numpy.typing import NDArray
 from rccvrptw.errors import EvaluationMismatchError, InputError
 from rccvrptw.objective import TERMS
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import IMPROVEMENT, TOLERANCE, departure_breakpoints, schedule_route, tables, within
+from rccvrptw.schedule import (
+    IMPROVEMENT,
+    TOLERANCE,
+    TripTimes,
+    departure_breakpoints,
+    fleet,
+    schedule_route,
+    schedule_tour,
+    tables,
+    within,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -51,26 +61,57 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Solution:
-    """A plan: one sequence of customers per used vehicle (internal indices ``1..n``).
+    """A plan: sequences of customers (internal indices ``1..n``), one per vehicle trip.
 
-    Empty routes are dropped. Routes are matched to vehicles by the evaluator (vehicles
-    differ only in capacity, so the heaviest route goes to the largest vehicle).
+    Empty routes are dropped. Without ``vehicles`` every route is one vehicle's only trip,
+    and routes are matched to vehicles by the evaluator (vehicles that differ only in capacity:
+    the heaviest route goes to the largest vehicle). With ``vehicles`` (one index per route)
+    the routes of a vehicle are its trips, in the order given.
     """
 
     routes: tuple[tuple[int, ...], ...]
+    vehicles: tuple[int, ...] | None = None
 
-    def __init__(self, routes: Iterable[Iterable[int]]) -> None:
-        clean: list[tuple[int, ...]] = []
-        for r in routes:
-            seq = tuple(int(c) for c in r)
-            if seq:
-                clean.append(seq)
-        object.__setattr__(self, "routes", tuple(clean))
+    def __init__(self, routes: Iterable[Iterable[int]], vehicles: Iterable[int] | None = None) -> None:
+        raw = [tuple(int(c) for c in r) for r in routes]
+        owners: list[int] | None = None
+        if vehicles is not None:
+            try:
+                owners = [int(v) for v in vehicles]
+            except (TypeError, ValueError) as exc:
+                raise InputError(f"solution: vehicles must be vehicle indices, got {vehicles!r}") from exc
+            if len(owners) != len(raw):
+                raise InputError(f"solution: {len(raw)} routes but {len(owners)} vehicle indices")
+        keep = [k for k, seq in enumerate(raw) if seq]
+        object.__setattr__(self, "routes", tuple(raw[k] for k in keep))
+        object.__setattr__(self, "vehicles", None if owners is None else tuple(owners[k] for k in keep))
 
     @classmethod
-    def from_labels(cls, data: ProblemData, routes: Iterable[Iterable[int]]) -> Solution:
+    def from_labels(
+        cls, data: ProblemData, routes: Iterable[Iterable[int]], vehicles: Iterable[int] | None = None
+    ) -> Solution:
         """Build a solution from customer ids as numbered in the instance file."""
-        return cls([[data.index_of(c) for c in r] for r in routes])
+        return cls([[data.index_of(c) for c in r] for r in routes], vehicles)
+
+    @classmethod
+    def from_tours(cls, tours: Iterable[Iterable[Iterable[int]]]) -> Solution:
+        """A plan from one list of trips per vehicle (``tours[k]``: the trips of vehicle ``k``)."""
+        routes: list[tuple[int, ...]] = []
+        owners: list[int] = []
+        for k, trips in enumerate(tours):
+            for trip in trips:
+                routes.append(tuple(trip))
+                owners.append(k)
+        return cls(routes, owners)
+
+    def tours(self, num_vehicles: int) -> list[list[tuple[int, ...]]]:
+        """The trips of every vehicle, in order (needs explicit ``vehicles``)."""
+        if self.vehicles is None:
+            raise InputError("solution: its routes are not assigned to vehicles")
+        out: list[list[tuple[int, ...]]] = [[] for _ in range(num_vehicles)]
+        for route, v in zip(self.routes, self.vehicles):
+            out[v].append(route)
+        return out
 
     def to_labels(self, data: ProblemData) -> list[list[int]]:
         """Routes with customer ids as numbered in the instance file."""
@@ -112,6 +153,7 @@ class RouteSchedule:
     weighted_latency: float = 0.0
     distance: float = 0.0
     duration: float = 0.0
+    trip: int = 0
 
     @property
     def terms(self) -> dict[str, float]:
@@ -230,6 +272,7 @@ class Evaluation:
                     {
                         "route": k,
                         "vehicle": r.vehicle,
+                        "trip": r.trip,
                         "position": pos + 1,
                         "customer": d.label(c),
                         "ready": float(d.ready[c]),
@@ -257,9 +300,11 @@ def evaluate_route(
 ) -> RouteSchedule:
     """Schedule one route (internal customer indices) on the instance's uncertainty set.
 
-    ``capacity`` defaults to the largest vehicle's; ``vehicle`` is only a label. The route
-    leaves the depot at ``departure``; by default at 0, or, when the objective allows
-    delayed departures, at the best time for the objective (:func:`best_departure`).
+    A single trip from the depot: ``capacity`` defaults to the largest vehicle's; ``vehicle``
+    is only a label. The route leaves the depot at ``departure``; by default at 0, or, when
+    the objective allows delayed departures, at the best time for the objective
+    (:func:`best_departure`). Tours of several trips and vehicles starting mid-shift are
+    scheduled by :func:`evaluate`.
     """
     n = data.num_customers
     for c in route:
@@ -270,20 +315,37 @@ def evaluate_route(
     elif not (math.isfinite(departure) and departure >= 0):
         raise InputError(f"departure: must be a finite time >= 0, got {departure!r}")
     times = schedule_route(tables(data, "evaluate"), route, departure=departure)
+    cap = float(data.capacity.max()) if capacity is None else float(capacity)
+    trip = TripTimes(float(departure), times, times.return_lateness, data.return_to_depot)
+    return _route_schedule(data, route, trip, vehicle=vehicle, index=0, capacity=cap, origin=None)
+
+
+def _route_schedule(
+    data: ProblemData,
+    route: Sequence[int],
+    trip: TripTimes,
+    *,
+    vehicle: int,
+    index: int,
+    capacity: float,
+    origin: FloatArray | None,
+) -> RouteSchedule:
+    """The report of one scheduled trip; ``origin``: nominal travel times from a free start."""
+    times = trip.times
     arrival = np.ascontiguousarray(times.arrival[:, -1])
     start = np.ascontiguousarray(times.start[:, -1])
     nom_arrival = np.ascontiguousarray(times.arrival[:, 0])
     nom_start = np.ascontiguousarray(times.start[:, 0])
     violation = np.maximum(0.0, start - data.due[list(route)]) if route else np.empty(0)
-    cap = float(data.capacity.max()) if capacity is None else float(capacity)
     waiting = start - arrival
     nom_waiting = nom_start - nom_arrival
     for arr in (arrival, start, nom_arrival, nom_start, violation, waiting, nom_waiting):
         arr.setflags(write=False)
+    departure = trip.departure
     return RouteSchedule(
         customers=tuple(route),
         vehicle=vehicle,
-        capacity=cap,
+        capacity=capacity,
         load=times.load,
         arrival=arrival,
         service_start=start,
@@ -294,26 +356,32 @@ def evaluate_route(
         nominal_waiting=nom_waiting,
         return_time=float(times.back[-1]),
         nominal_return_time=float(times.back[0]),
-        return_violation=times.return_lateness,
+        return_violation=trip.return_lateness,
         departure=float(departure),
         weighted_latency=float((data.priority[list(route)] * start).sum()) if route else 0.0,
-        distance=_distance(data, route),
-        duration=_end_time(data, route, nom_start, float(times.back[0])) - departure if route else 0.0,
+        distance=_distance(data, route, trip.returns, origin),
+        duration=_end_time(data, route, nom_start, float(times.back[0]), trip.returns) - departure if route else 0.0,
+        trip=index,
     )
 
 
-def _distance(data: ProblemData, route: Sequence[int]) -> float:
-    """Nominal travel time driven by ``route``, the return included when ``return_to_depot``."""
+def _distance(data: ProblemData, route: Sequence[int], returns: bool, origin: FloatArray | None) -> float:
+    """Nominal travel time driven by ``route``, the return included when it is driven (``returns``)."""
     if not route:
         return 0.0
-    path = [0, *route, 0] if data.return_to_depot else [0, *route]
+    path = [0, *route, 0] if returns else [0, *route]
     d = data.travel_time
-    return float(sum(d[i, j] for i, j in itertools.pairwise(path)))
+    legs = [float(d[i, j]) for i, j in itertools.pairwise(path)]
+    if origin is not None:
+        legs[0] = float(origin[route[0]])
+    return float(sum(legs))
 
 
-def _end_time(data: ProblemData, route: Sequence[int], nominal_start: FloatArray, nominal_back: float) -> float:
-    """When the route ends on the nominal schedule: back at the depot, or after its last service."""
-    if data.return_to_depot:
+def _end_time(
+    data: ProblemData, route: Sequence[int], nominal_start: FloatArray, nominal_back: float, returns: bool
+) -> float:
+    """When the trip ends on the nominal schedule: back at the depot, or after its last service."""
+    if returns:
         return nominal_back
     return float(nominal_start[-1] + data.service_time[route[-1]])
 
@@ -365,49 +433,32 @@ def evaluate(data: ProblemData, solution: Solution | Iterable[Iterable[int]]) ->
     Parameters
     ----------
     data
-        The instance, including its uncertainty set (``epsilon``, ``budget``).
+        The instance, including its uncertainty set (``epsilon``, ``budget``), trips and starts.
     solution
         A :class:`Solution` or a list of routes of internal customer indices ``1..n``.
 
     Returns
     -------
     Evaluation
-        ``total_latency`` is the objective; ``reasons`` lists every feasibility problem
+        ``objective`` is the instance's objective; ``reasons`` lists every feasibility problem
         (empty when feasible).
 
     Raises
     ------
     InputError
-        If a route holds something that is not a customer index of ``data``.
+        If a route holds something that is not a customer index of ``data``, a vehicle index
+        is not one of the fleet, or the plan does not say which vehicle drives each route
+        while the vehicles differ by more than their capacity (starts, reload times, shifts).
     """
     sol = solution if isinstance(solution, Solution) else Solution(solution)
-    reasons: list[str] = []
-    loads = [float(data.demand[list(r)].sum()) for r in sol.routes if all(1 <= c <= data.num_customers for c in r)]
-    if len(loads) != sol.num_routes:
-        bad = next(c for r in sol.routes for c in r if not 1 <= c <= data.num_customers)
-        raise InputError(
-            f"solution: node index {bad} is not a customer of {data.name!r} (valid: 1..{data.num_customers})"
-        )
-    vehicles = assign_vehicles(data, loads)
-    schedules: list[RouteSchedule] = []
-    for k, (route, veh) in enumerate(zip(sol.routes, vehicles)):
-        cap = float(data.capacity[veh]) if veh >= 0 else 0.0
-        sched = evaluate_route(data, route, vehicle=veh, capacity=cap)
-        schedules.append(sched)
-        if not within(sched.load, cap) and veh >= 0:
-            reasons.append(f"route {k}: load {sched.load:g} exceeds the capacity {cap:g} of vehicle {veh}")
-        for pos, c in enumerate(route):
-            if sched.violation[pos] > TOLERANCE:
-                reasons.append(
-                    f"customer {data.label(c)}: service starts at {sched.service_start[pos]:g}, "
-                    f"after its due time {data.due[c]:g}"
-                )
-        if sched.return_violation > TOLERANCE:
-            reasons.append(
-                f"route {k}: returns to the depot at {sched.return_time:g}, after its due time {data.due[0]:g}"
-            )
-    if sol.num_routes > data.num_vehicles:
-        reasons.append(f"{sol.num_routes} routes but only {data.num_vehicles} vehicles")
+    n = data.num_customers
+    bad = next((c for r in sol.routes for c in r if not 1 <= c <= n), None)
+    if bad is not None:
+        raise InputError(f"solution: node index {bad} is not a customer of {data.name!r} (valid: 1..{n})")
+    owners = _owners(data, sol)
+    schedules = _schedule_plan(data, sol, owners)
+    reasons = _route_reasons(data, schedules)
+    reasons += _fleet_reasons(data, sol, owners)
     seen: dict[int, int] = {}
     for c in sol.customers():
         seen[c] = seen.get(c, 0) + 1
@@ -422,7 +473,7 @@ def evaluate(data: ProblemData, solution: Solution | Iterable[Iterable[int]]) ->
         per_route = [sched.terms for sched in schedules]
         reasons += data.objective.within_limits({name: sum(t[name] for t in per_route) for name in TERMS})
 
-    size = data.num_customers + 1
+    size = n + 1
     start = np.full(size, np.nan)
     nominal = np.full(size, np.nan)
     for sched in schedules:
@@ -439,6 +490,93 @@ def evaluate(data: ProblemData, solution: Solution | Iterable[Iterable[int]]) ->
         service_start=start,
         nominal_service_start=nominal,
     )
+
+
+def _owners(data: ProblemData, sol: Solution) -> list[int]:
+    """The vehicle of every route: the plan's own, or matched by load (``-1``: beyond the fleet)."""
+    if sol.vehicles is None:
+        if not data.interchangeable:
+            raise InputError(
+                f"solution: the vehicles of {data.name!r} differ by more than their capacity (starts, parcels on "
+                "board, reload times or shift ends); say which vehicle drives each route (Solution(routes, vehicles))"
+            )
+        return assign_vehicles(data, [float(data.demand[list(r)].sum()) for r in sol.routes])
+    k = data.num_vehicles
+    for v in sol.vehicles:
+        if not 0 <= v < k:
+            raise InputError(f"solution: vehicle {v} is not one of the fleet of {data.name!r} (valid: 0..{k - 1})")
+    return list(sol.vehicles)
+
+
+def _schedule_plan(data: ProblemData, sol: Solution, owners: Sequence[int]) -> list[RouteSchedule]:
+    """Every route's schedule, each vehicle's trips scheduled in turn."""
+    tab = tables(data, "evaluate")
+    fl = fleet(data, "evaluate")
+    out: list[RouteSchedule | None] = [None] * sol.num_routes
+    for v in range(data.num_vehicles):
+        idx = [k for k, owner in enumerate(owners) if owner == v]
+        if not idx:
+            continue
+        trips = [sol.routes[k] for k in idx]
+        first = best_departure(data, trips[0]) if data.objective.delayed_departure else None
+        cap = float(data.capacity[v])
+        for index, (k, tt) in enumerate(zip(idx, schedule_tour(tab, fl, v, trips, first_departure=first))):
+            origin = fl.origin(v, index)
+            nominal_row = None if origin is None else data.starts[v].travel_time
+            out[k] = _route_schedule(data, sol.routes[k], tt, vehicle=v, index=index, capacity=cap, origin=nominal_row)
+    for k, owner in enumerate(owners):
+        if owner < 0:  # more routes than vehicles: reported, scheduled from the depot at 0
+            out[k] = evaluate_route(data, sol.routes[k], vehicle=-1, capacity=0.0, departure=0.0)
+    return [r for r in out if r is not None]
+
+
+def _route_reasons(data: ProblemData, schedules: Sequence[RouteSchedule]) -> list[str]:
+    """Loads, windows and returns of every route."""
+    reasons: list[str] = []
+    many = data.max_trips > 1
+    for k, sched in enumerate(schedules):
+        veh = sched.vehicle
+        name = f"route {k}" + (f" (vehicle {veh}, trip {sched.trip})" if many and veh >= 0 else "")
+        if not within(sched.load, sched.capacity) and veh >= 0:
+            reasons.append(f"{name}: load {sched.load:g} exceeds the capacity {sched.capacity:g} of vehicle {veh}")
+        for pos, c in enumerate(sched.customers):
+            if sched.violation[pos] > TOLERANCE:
+                reasons.append(
+                    f"customer {data.label(c)}: service starts at {sched.service_start[pos]:g}, "
+                    f"after its due time {data.due[c]:g}"
+                )
+        if sched.return_violation > TOLERANCE:
+            limit = data.vehicle_horizon(veh) if veh >= 0 else data.horizon
+            what = f"its due time {data.due[0]:g}" if limit == data.horizon else f"the end of its shift {limit:g}"
+            reasons.append(f"{name}: returns to the depot at {sched.return_time:g}, after {what}")
+    return reasons
+
+
+def _fleet_reasons(data: ProblemData, sol: Solution, owners: Sequence[int]) -> list[str]:
+    """Routes beyond the fleet, trips per vehicle and parcels already on board."""
+    reasons: list[str] = []
+    if sol.vehicles is None and sol.num_routes > data.num_vehicles:
+        reasons.append(f"{sol.num_routes} routes but only {data.num_vehicles} vehicles")
+    for v, st in enumerate(data.starts):
+        trips = [sol.routes[k] for k, owner in enumerate(owners) if owner == v]
+        if len(trips) > data.max_trips:
+            reasons.append(f"vehicle {v}: {len(trips)} trips, more than max_trips={data.max_trips}")
+        if not st.onboard:
+            continue
+        first = set(trips[0]) if trips else set()
+        onboard = set(st.onboard)
+        if not onboard <= first:
+            left = sorted(data.label(c) for c in onboard - first)
+            reasons.append(
+                f"vehicle {v}: the parcels on board for customer(s) {left} are not delivered on its first trip"
+            )
+        if not st.at_depot and first - onboard:
+            extra = sorted(data.label(c) for c in first - onboard)
+            reasons.append(
+                f"vehicle {v}: starts away from the depot, so its first trip serves only the customers whose "
+                f"parcels are on board, not {extra}"
+            )
+    return reasons
 
 
 def verified(

@@ -21,7 +21,7 @@ from rccvrptw.objective import Objective
 from rccvrptw.schedule import TOLERANCE
 from rccvrptw.uncertainty import Box, Budget, Nominal, UncertaintySet, from_fields
 
-__all__ = ["ProblemData"]
+__all__ = ["ProblemData", "VehicleStart"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -33,7 +33,9 @@ def _readonly(a: NDArray[Any]) -> NDArray[Any]:
     return a
 
 
-def _as_float_vector(name: str, value: ArrayLike | float, size: int, *, allow_scalar: bool = True) -> FloatArray:
+def _as_float_vector(
+    name: str, value: ArrayLike | float, size: int, *, allow_scalar: bool = True, per: str = "depot + customers"
+) -> FloatArray:
     try:
         arr = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -43,7 +45,7 @@ def _as_float_vector(name: str, value: ArrayLike | float, size: int, *, allow_sc
             raise InputError(f"{name}: expected a vector of length {size}, got a scalar")
         arr = np.full(size, float(arr))
     if arr.shape != (size,):
-        raise InputError(f"{name}: expected a vector of length {size} (depot + customers), got shape {arr.shape}")
+        raise InputError(f"{name}: expected a vector of length {size} ({per}), got shape {arr.shape}")
     return arr
 
 
@@ -62,11 +64,105 @@ def _describe(idx: NDArray[Any], labels: IntArray, what: str) -> str:
     if len(idx) == 2:
         return f"entry from node {labels[idx[0]]} to node {labels[idx[1]]}"
     i = int(idx[0])
+    if what == "vehicle":
+        return f"vehicle {i}"
     return "depot" if i == 0 and what == "node" else f"{_node_name(i, labels)}"
 
 
 def _node_name(i: int, labels: IntArray) -> str:
     return "depot" if i == 0 else f"customer {labels[i]}"
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleStart:
+    """Where, when and with what a vehicle begins its shift (default: at the depot at time 0, empty).
+
+    This is the state a re-plan starts from, and lets an operator plan a second wave.
+
+    Parameters
+    ----------
+    time
+        When the vehicle is ready to leave its position (finite, ``>= 0``).
+    travel_time
+        ``None`` (default): the vehicle is at the depot. Otherwise it stands at a free position
+        (e.g. a customer just served, now left out of the instance), given by its nominal
+        travel times to every node of the instance (a vector of length ``n+1``, depot first).
+    deviation
+        ``ε`` of the legs from that free position (same shape). By default: zero on a nominal
+        instance, the instance's ε when it is the same on every arc; it must be given when the
+        instance's ε differs by arc.
+    onboard
+        Customers (internal indices ``1..n``) whose parcels are already on board. The vehicle
+        serves all of them on its first trip; away from the depot, its first trip serves only
+        them (it cannot load before it is back).
+
+    Notes
+    -----
+    A vehicle away from the depot with nothing on board first drives back (its worst-case
+    time ``time + travel_time[0] + deviation[0]``) and reloads before its first trip; that
+    drive is not part of the objective.
+    """
+
+    time: float = 0.0
+    travel_time: FloatArray | None = None
+    deviation: FloatArray | None = None
+    onboard: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        t = self.time
+        if isinstance(t, bool) or not isinstance(t, int | float | np.floating | np.integer):
+            raise InputError(f"start: time must be a number, got {t!r}")
+        if not (math.isfinite(float(t)) and t >= 0):
+            raise InputError(f"start: time must be a finite number >= 0, got {t!r}")
+        object.__setattr__(self, "time", float(t))
+        try:
+            onboard = tuple(int(c) for c in self.onboard)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"start: onboard must be customer indices, got {self.onboard!r}") from exc
+        if len(set(onboard)) != len(onboard):
+            raise InputError(f"start: onboard lists a customer twice: {list(onboard)}")
+        object.__setattr__(self, "onboard", onboard)
+        if self.travel_time is None and self.deviation is not None:
+            raise InputError("start: a deviation row needs the travel_time row of a free position")
+        for name in ("travel_time", "deviation"):
+            row = getattr(self, name)
+            if row is not None:
+                try:
+                    arr = np.array(row, dtype=np.float64)
+                except (TypeError, ValueError) as exc:
+                    raise InputError(f"start: {name} must be numbers, got {row!r}") from exc
+                if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+                    raise InputError(f"start: {name} must be a vector of finite numbers >= 0 (one per node)")
+                object.__setattr__(self, name, _readonly(arr))
+
+    @property
+    def at_depot(self) -> bool:
+        """Whether the vehicle starts at the depot."""
+        return self.travel_time is None
+
+    @property
+    def is_default(self) -> bool:
+        """At the depot at time 0 with nothing on board (today's problem)."""
+        return self.at_depot and self.time == 0.0 and not self.onboard
+
+    def key(self) -> tuple[object, ...]:
+        """A hashable summary (equal keys: interchangeable starts)."""
+        rows = tuple(None if r is None else r.tobytes() for r in (self.travel_time, self.deviation))
+        return (self.time, *rows, self.onboard)
+
+
+def _resize_per_vehicle(fields: dict[str, Any], changes: dict[str, Any]) -> None:
+    """For ``replace(vehicles=K)``: per-vehicle fields that are the same for all vehicles become scalars."""
+    for name in ("reload_time", "shift_end"):
+        if name not in changes:
+            values = np.asarray(fields[name], dtype=np.float64)
+            if values.size and not np.all(values == values.flat[0]):
+                raise InputError(f"vehicles: resizing a fleet with per-vehicle {name} needs explicit values")
+            fields[name] = float(values.flat[0])
+    if "starts" not in changes:
+        if not all(st.is_default for st in fields["starts"]):
+            raise InputError("vehicles: resizing a fleet whose vehicles start mid-shift needs explicit starts")
+        fields["starts"] = None
 
 
 @dataclass(frozen=True, eq=False, init=False)
@@ -117,6 +213,18 @@ class ProblemData:
     priority
         Weight of each node's service start in the latency term (scalar or one per node,
         finite and >= 0; default 1; the depot's is ignored).
+    max_trips
+        Trips a vehicle may make within its shift, reloading at the depot between them
+        (default 1, the seed's problem). Trip ``t+1`` leaves the depot at the worst-case
+        return of trip ``t`` plus the vehicle's ``reload_time``; capacity applies per trip.
+    reload_time
+        Time to reload at the depot between trips (scalar or one per vehicle, finite, >= 0).
+    shift_end
+        Per vehicle (scalar or one per vehicle, default ``inf``): every return to the depot
+        that is followed by another trip, and with ``return_to_depot`` the last one, must be by
+        ``min(due[0], shift_end)``.
+    starts
+        One :class:`VehicleStart` per vehicle (default: all at the depot at time 0, empty).
 
     Notes
     -----
@@ -137,6 +245,10 @@ class ProblemData:
     coordinates: FloatArray | None
     objective: Objective
     priority: FloatArray
+    max_trips: int
+    reload_time: FloatArray
+    shift_end: FloatArray
+    starts: tuple[VehicleStart, ...]
     _deviation: FloatArray = dataclasses.field(repr=False)
     _worst: FloatArray = dataclasses.field(repr=False)
 
@@ -158,6 +270,10 @@ class ProblemData:
         uncertainty: UncertaintySet | None = None,
         objective: Objective | None = None,
         priority: ArrayLike | float = 1.0,
+        max_trips: int = 1,
+        reload_time: ArrayLike | float = 0.0,
+        shift_end: ArrayLike | float = math.inf,
+        starts: Sequence[VehicleStart] | None = None,
     ) -> None:
         if uncertainty is not None and (epsilon is not None or budget is not None):
             raise InputError("uncertainty: give either an uncertainty set or epsilon/budget, not both")
@@ -181,6 +297,10 @@ class ProblemData:
             coordinates=coordinates,
             objective=Objective() if objective is None else objective,
             priority=priority,
+            max_trips=max_trips,
+            reload_time=reload_time,
+            shift_end=shift_end,
+            starts=starts,
         )
         if not isinstance(raw["objective"], Objective):
             raise InputError(f"objective: expected an Objective(...), got {type(objective).__name__}")
@@ -290,6 +410,84 @@ class ProblemData:
         set_(self, "capacity", _readonly(cap))
         set_(self, "return_to_depot", bool(self.return_to_depot))
         set_(self, "coordinates", coords)
+        self._validate_fleet_plan(size, ids)
+
+    def _validate_fleet_plan(self, size: int, ids: IntArray) -> None:
+        """Trips, reload times, shift ends and vehicle starts (after the rest is validated)."""
+        k = self.num_vehicles
+        trips = self.max_trips
+        if isinstance(trips, bool) or not isinstance(trips, int | np.integer) or trips < 1:
+            raise InputError(f"max_trips: a vehicle makes at least one trip; got {trips!r} (give an integer >= 1)")
+        set_ = object.__setattr__
+        set_(self, "max_trips", int(trips))
+        reload = _as_float_vector("reload_time", self.reload_time, k, per="one per vehicle")
+        vehicles = np.arange(k, dtype=np.int64)
+        _check_finite_nonnegative("reload_time", reload, vehicles, what="vehicle")
+        shift = _as_float_vector("shift_end", self.shift_end, k, per="one per vehicle")
+        if np.any(np.isnan(shift)) or np.any(shift < 0):
+            v = int(np.argmax(np.isnan(shift) | (shift < 0)))
+            raise InputError(f"shift_end: vehicle {v} has {shift[v]} (must be a time >= 0, or inf)")
+        set_(self, "reload_time", _readonly(reload))
+        set_(self, "shift_end", _readonly(shift))
+        set_(self, "starts", self._checked_starts(size, ids))
+        if self.objective.delayed_departure and not self.is_single_wave:
+            raise InputError(
+                "objective: delayed departures need every vehicle at the depot at time 0 with one trip "
+                "(max_trips=1, default starts)"
+            )
+
+    def _checked_starts(self, size: int, ids: IntArray) -> tuple[VehicleStart, ...]:
+        k = self.num_vehicles
+        given = self.starts
+        if given is None:
+            return tuple(VehicleStart() for _ in range(k))
+        starts = tuple(given)
+        if len(starts) != k:
+            raise InputError(f"starts: expected one VehicleStart per vehicle ({k}), got {len(starts)}")
+        out = []
+        owner: dict[int, int] = {}
+        off = self._deviation[~np.eye(size, dtype=bool)]
+        constant = float(off[0]) if off.size and np.all(off == off[0]) else None
+        for v, st in enumerate(starts):
+            if not isinstance(st, VehicleStart):
+                raise InputError(f"starts: vehicle {v}: expected a VehicleStart, got {type(st).__name__}")
+            for c in st.onboard:
+                if not 1 <= c < size:
+                    raise InputError(f"starts: vehicle {v}: onboard {c} is not a customer index (valid: 1..{size - 1})")
+                if c in owner:
+                    raise InputError(
+                        f"starts: customer {ids[c]} is on board vehicles {owner[c]} and {v}; a parcel is on one vehicle"
+                    )
+                owner[c] = v
+            load = float(self.demand[list(st.onboard)].sum())
+            if load > float(self.capacity[v]) + TOLERANCE:
+                raise InputError(
+                    f"starts: vehicle {v} has {load:g} on board, above its capacity {float(self.capacity[v]):g}"
+                )
+            if st.travel_time is not None:
+                if st.travel_time.shape != (size,):
+                    raise InputError(
+                        f"starts: vehicle {v}: travel_time needs one entry per node ({size}), "
+                        f"got shape {st.travel_time.shape}"
+                    )
+                if st.deviation is None:
+                    if constant is None:
+                        raise InputError(
+                            f"starts: vehicle {v} stands at a free position and the instance's ε differs by arc: "
+                            "give the deviation of its legs (VehicleStart(deviation=...))"
+                        )
+                    dev = np.full(size, constant)
+                    dev[0] = constant
+                    st = VehicleStart(st.time, st.travel_time, dev, st.onboard)
+                elif st.deviation.shape != (size,):
+                    raise InputError(
+                        f"starts: vehicle {v}: deviation needs one entry per node ({size}), "
+                        f"got shape {st.deviation.shape}"
+                    )
+                if self.is_nominal:  # a zero budget or a zero box: no leg deviates
+                    st = VehicleStart(st.time, st.travel_time, np.zeros(size), st.onboard)
+            out.append(st)
+        return tuple(out)
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -352,6 +550,8 @@ class ProblemData:
                 f"replace: unknown field(s) {sorted(unknown)}; known: {sorted([*fields, 'epsilon', 'budget'])}"
             )
         fields.update(changes)
+        if vehicles is not None:
+            _resize_per_vehicle(fields, changes)
         if vehicles is not None and np.ndim(fields["capacity"]) != 0:
             caps = np.asarray(fields["capacity"], dtype=np.float64)
             if caps.size and np.all(caps == caps[0]):
@@ -359,6 +559,45 @@ class ProblemData:
             else:
                 raise InputError("vehicles: resizing a heterogeneous fleet needs explicit capacities")
         return ProblemData(**fields, vehicles=vehicles)
+
+    def subset(self, customers: Sequence[int], *, starts: Sequence[VehicleStart] | None = None) -> ProblemData:
+        """The instance restricted to ``customers`` (internal indices), e.g. those not served yet.
+
+        Node labels, windows, demands, priorities and the resolved ``ε`` of the kept nodes are
+        kept; so are the fleet and its per-vehicle data. ``starts`` are given in the *new*
+        instance's indices (the default keeps the current starts, re-indexed; a parcel on
+        board for a customer left out is an error).
+        """
+        keep = [int(c) for c in customers]
+        n = self.num_customers
+        if any(not 1 <= c <= n for c in keep) or len(set(keep)) != len(keep):
+            raise InputError(f"subset: expected distinct customer indices in 1..{n}, got {list(customers)}")
+        nodes = [0, *keep]
+        where = {old: new for new, old in enumerate(nodes)}
+        if starts is None:
+            moved = []
+            for v, st in enumerate(self.starts):
+                lost = [self.label(c) for c in st.onboard if c not in where]
+                if lost:
+                    raise InputError(f"subset: vehicle {v} has parcels on board for customer(s) {lost} left out")
+                rows = [None if r is None else r[nodes] for r in (st.travel_time, st.deviation)]
+                moved.append(VehicleStart(st.time, rows[0], rows[1], tuple(where[c] for c in st.onboard)))
+            starts = moved
+        grid = np.ix_(nodes, nodes)
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if not f.name.startswith("_")}
+        fields.update(
+            travel_time=self.travel_time[grid],
+            ready=self.ready[nodes],
+            due=self.due[nodes],
+            service_time=self.service_time[nodes],
+            demand=self.demand[nodes],
+            priority=self.priority[nodes],
+            node_ids=self.node_ids[nodes],
+            coordinates=None if self.coordinates is None else self.coordinates[nodes],
+            uncertainty=from_fields(self._deviation[grid], self.budget) if not self.is_nominal else Nominal(),
+            starts=starts,
+        )
+        return ProblemData(**fields)
 
     # ------------------------------------------------------------------ derived data
     @property
@@ -412,6 +651,28 @@ class ProblemData:
         return self.objective.is_latency and bool(np.all(self.priority[1:] == 1.0))
 
     @property
+    def is_single_wave(self) -> bool:
+        """One trip per vehicle, every vehicle at the depot at time 0 and empty (the seed's problem)."""
+        return self.max_trips == 1 and all(st.is_default for st in self.starts)
+
+    @property
+    def interchangeable(self) -> bool:
+        """Whether vehicles differ in capacity only (same start, reload time and shift end).
+
+        Plans for such a fleet need not say which vehicle drives which route.
+        """
+        first = self.starts[0].key()
+        return (
+            all(st.key() == first and not st.onboard for st in self.starts)
+            and bool(np.all(self.reload_time == self.reload_time[0]))
+            and bool(np.all(self.shift_end == self.shift_end[0]))
+        )
+
+    def vehicle_horizon(self, vehicle: int) -> float:
+        """By when vehicle ``vehicle`` must be back at the depot (``min(due[0], shift_end)``)."""
+        return min(float(self.due[0]), float(self.shift_end[vehicle]))
+
+    @property
     def horizon(self) -> float:
         """The depot's due time."""
         return float(self.due[0])
@@ -461,6 +722,12 @@ class ProblemData:
             e = f"ε={eps[0]:g}" if eps.size == 1 else "per-arc ε"
             unc = f"box {e}" if self.budget is None else f"budget Γ={self.budget}, {e}"
         text = f"{self.name}: {self.num_customers} customers, {fleet}, {unc}"
+        if self.max_trips > 1:
+            reload = np.unique(self.reload_time)
+            each = f"{reload[0]:g}" if reload.size == 1 else "per-vehicle"
+            text += f", up to {self.max_trips} trips per vehicle (reload {each})"
+        if not all(st.is_default for st in self.starts):
+            text += ", vehicles starting mid-shift"
         if not self.latency_only:
             weighted = "" if np.all(self.priority[1:] == 1.0) else ", customer priorities"
             text += f", objective {self.objective.describe()}{weighted}"

@@ -30,6 +30,15 @@ In *time-warp* mode (the penalised relaxation of the search, as in Vidal's HGS) 
 vehicle is sent back to the due time and the lateness is counted as warp; a route without
 warp has exactly the plain schedule.
 
+**Trips and starts.** A vehicle's *tour* is a sequence of trips (:class:`Fleet`,
+:func:`schedule_tour`). Its first trip leaves at the vehicle's start time — from the depot, or
+from a free position (its own rows of travel times) when parcels are already on board; a
+vehicle away from the depot with nothing on board first drives back and reloads. Trip ``t+1``
+leaves the depot at the worst-case return of trip ``t`` plus the reload time, on every layer:
+the promised departure is a fixed time, so each trip is scheduled by the recursion above on its
+own (a budget ``Γ`` bounds the deviating arcs of each trip). Every return followed by another
+trip must be back by ``min(due[0], shift_end)``; the last one only with ``return_to_depot``.
+
 **Concatenation.** Latency with waiting is not a sum of arc costs, so a route is extended arc
 by arc (:class:`Prefix`). Where the problem allows it — one layer, no waiting in the suffix —
 a stored suffix shifts in O(1) (:class:`Segment`).
@@ -40,7 +49,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal, NamedTuple
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,19 +60,24 @@ if TYPE_CHECKING:
 __all__ = [
     "IMPROVEMENT",
     "TOLERANCE",
+    "Fleet",
     "Prefix",
     "RouteTimes",
     "Segment",
     "Tables",
+    "TripTimes",
     "View",
     "arrivals",
     "departure_breakpoints",
     "extend",
+    "fleet",
     "infeasibility_reasons",
     "leg",
     "route_latency",
     "schedule_route",
+    "schedule_tour",
     "tables",
+    "tour_latency",
 ]
 
 #: The one absolute tolerance on time windows, capacities and the return time.
@@ -200,10 +214,21 @@ def leg_many(
     return start, waiting
 
 
-def arrivals(tab: Tables, leave: Sequence[float], i: int, j: int) -> list[float]:
-    """Arrival at ``j`` per layer after leaving ``i`` at ``leave`` (``j = 0``: the return)."""
-    b = float(tab.base[i, j])
-    e = float(tab.deviated[i, j])
+#: A free position's travel times to every node: ``(base row, deviated row)``.
+Origin = tuple[FloatArray, FloatArray]
+
+
+def arrivals(tab: Tables, leave: Sequence[float], i: int, j: int, origin: Origin | None = None) -> list[float]:
+    """Arrival at ``j`` per layer after leaving ``i`` at ``leave`` (``j = 0``: the return).
+
+    With ``origin`` the vehicle leaves a free position instead of node ``i``.
+    """
+    if origin is None:
+        b = float(tab.base[i, j])
+        e = float(tab.deviated[i, j])
+    else:
+        b = float(origin[0][j])
+        e = float(origin[1][j])
     top = tab.layers
     out = []
     for g in range(top + 1):
@@ -220,9 +245,9 @@ def arrivals(tab: Tables, leave: Sequence[float], i: int, j: int) -> list[float]
 
 
 def extend(
-    tab: Tables, leave: Sequence[float], i: int, j: int, *, warp: bool = False
+    tab: Tables, leave: Sequence[float], i: int, j: int, *, warp: bool = False, origin: Origin | None = None
 ) -> tuple[list[float], list[float], list[float], float]:
-    """Serve ``j`` after ``i``: ``(arrival, start, leave, lateness)`` per layer.
+    """Serve ``j`` after ``i`` (or after a free position ``origin``): ``(arrival, start, leave, lateness)`` per layer.
 
     ``lateness`` is the worst case's ``max(0, start − due[j])``. With ``warp`` a late
     layer is sent back to ``due[j]`` (time warp) before the service time is added.
@@ -230,7 +255,7 @@ def extend(
     r = float(tab.ready[j])
     u = float(tab.due[j])
     s_j = float(tab.service[j])
-    arr = arrivals(tab, leave, i, j)
+    arr = arrivals(tab, leave, i, j, origin)
     start = []
     nxt = []
     for a in arr:
@@ -319,18 +344,23 @@ class RouteTimes:
         return float(self.start[:, -1].sum()) if self.start.size else 0.0
 
 
-def schedule_route(tab: Tables, route: Sequence[int], *, warp: bool = False, departure: float = 0.0) -> RouteTimes:
-    """Schedule ``route`` (customer indices) on every layer of ``tab``, leaving the depot at ``departure``."""
+def schedule_route(
+    tab: Tables, route: Sequence[int], *, warp: bool = False, departure: float = 0.0, origin: Origin | None = None
+) -> RouteTimes:
+    """Schedule ``route`` (customer indices) on every layer of ``tab``, leaving the depot at ``departure``.
+
+    With ``origin`` the route leaves a free position at ``departure`` instead (no depot service).
+    """
     m = len(route)
     width = tab.layers + 1
     arrival = np.empty((m, width))
     start = np.empty((m, width))
     lateness = np.empty(m)
-    leave = depart(tab, departure)
+    leave = depart(tab, departure) if origin is None else [float(departure)] * width
     prev = 0
     load = 0.0
     for k, v in enumerate(route):
-        arr, st, leave, late = extend(tab, leave, prev, v, warp=warp)
+        arr, st, leave, late = extend(tab, leave, prev, v, warp=warp, origin=origin if k == 0 else None)
         arrival[k] = arr
         start[k] = st
         lateness[k] = late
@@ -475,6 +505,157 @@ class Segment:
         if self.waits or not -self.earliest_slack <= delta <= self.latest_slack:
             return None
         return self.latency + self.count * delta, self.leave + delta
+
+
+# ---------------------------------------------------------------------- tours
+
+
+class Fleet(NamedTuple):
+    """Per-vehicle data of tours: trips, reloads, shift ends and starts (``K`` vehicles).
+
+    Attributes
+    ----------
+    max_trips
+        Trips per vehicle.
+    reload, horizon
+        Reload time and latest return to the depot (``min(due[0], shift_end)``), per vehicle.
+    start_time
+        When each vehicle may leave its start.
+    away, loaded
+        Whether each vehicle starts away from the depot, and with parcels on board.
+    start_base, start_deviated
+        ``(K, n+1)``: travel time from each vehicle's start to every node, keeping / taking
+        its deviation (the depot's rows of ``base``/``deviated`` for a vehicle at the depot).
+    onboard
+        Per node, the vehicle whose parcel for it is on board (``-1``: none).
+    """
+
+    max_trips: int
+    reload: FloatArray
+    horizon: FloatArray
+    start_time: FloatArray
+    away: NDArray[np.bool_]
+    loaded: NDArray[np.bool_]
+    start_base: FloatArray
+    start_deviated: FloatArray
+    onboard: NDArray[np.int64]
+
+    def origin(self, vehicle: int, trip: int) -> Origin | None:
+        """The free position trip ``trip`` of ``vehicle`` leaves from (``None``: the depot)."""
+        if trip == 0 and self.away[vehicle] and self.loaded[vehicle]:
+            return self.start_base[vehicle], self.start_deviated[vehicle]
+        return None
+
+    def first_departure(self, vehicle: int) -> float:
+        """When the first trip of ``vehicle`` leaves (after driving back and reloading if it must)."""
+        t = float(self.start_time[vehicle])
+        if self.away[vehicle] and not self.loaded[vehicle]:
+            t += float(self.start_deviated[vehicle, 0]) + float(self.reload[vehicle])
+        return t
+
+
+_FLEET_ATTR = "_fleet_tables"
+
+
+def fleet(data: ProblemData, view: View = "evaluate") -> Fleet:
+    """The per-vehicle tables of ``data`` for ``view`` (as :func:`tables`; built once, cached)."""
+    cache: dict[str, Fleet] | None = getattr(data, _FLEET_ATTR, None)
+    if cache is None:
+        cache = {}
+        object.__setattr__(data, _FLEET_ATTR, cache)
+    if view not in cache:
+        worst_only = view == "worst" and data.budget is None and not data.is_nominal
+        cache[view] = _build_fleet(data, tables(data, view), worst_only)
+    return cache[view]
+
+
+def _build_fleet(data: ProblemData, tab: Tables, worst_only: bool) -> Fleet:
+    k = data.num_vehicles
+    size = data.num_customers + 1
+    base = np.empty((k, size))
+    deviated = np.empty((k, size))
+    onboard = np.full(size, -1, dtype=np.int64)
+    for v, st in enumerate(data.starts):
+        if st.travel_time is None:
+            base[v] = tab.base[0]
+            deviated[v] = tab.deviated[0]
+        else:
+            assert st.deviation is not None
+            worst = st.travel_time + st.deviation
+            base[v] = worst if worst_only else st.travel_time
+            deviated[v] = worst
+        onboard[list(st.onboard)] = v
+
+    def frozen(a: NDArray[Any]) -> NDArray[Any]:
+        out = np.ascontiguousarray(a)
+        out.setflags(write=False)
+        return out
+
+    return Fleet(
+        max_trips=int(data.max_trips),
+        reload=frozen(np.array(data.reload_time, dtype=np.float64)),
+        horizon=frozen(np.minimum(float(data.due[0]), np.array(data.shift_end, dtype=np.float64))),
+        start_time=frozen(np.array([st.time for st in data.starts])),
+        away=frozen(np.array([not st.at_depot for st in data.starts])),
+        loaded=frozen(np.array([bool(st.onboard) for st in data.starts])),
+        start_base=frozen(base),
+        start_deviated=frozen(deviated),
+        onboard=frozen(onboard),
+    )
+
+
+class TripTimes(NamedTuple):
+    """One trip of a tour: when it leaves, its schedule, and how late its return is."""
+
+    departure: float
+    times: RouteTimes
+    return_lateness: float
+    returns: bool
+
+
+def schedule_tour(
+    tab: Tables,
+    fl: Fleet,
+    vehicle: int,
+    trips: Sequence[Sequence[int]],
+    *,
+    warp: bool = False,
+    first_departure: float | None = None,
+) -> list[TripTimes]:
+    """Schedule the trips of one vehicle in turn on every layer.
+
+    Trip ``t+1`` leaves the depot at the worst-case return of trip ``t`` plus the reload
+    time. ``returns`` is whether a trip's return is constrained (another trip follows, or
+    ``return_to_depot``); its lateness is past the vehicle's horizon. ``first_departure``
+    overrides when the first trip leaves (a delayed departure).
+    """
+    out: list[TripTimes] = []
+    t = fl.first_departure(vehicle) if first_departure is None else first_departure
+    limit = float(fl.horizon[vehicle])
+    last = len(trips) - 1
+    for index, trip in enumerate(trips):
+        times = schedule_route(tab, trip, warp=warp, departure=t, origin=fl.origin(vehicle, index))
+        back = float(times.back[-1])
+        returns = index < last or tab.return_to_depot
+        late = back - limit if returns and trip and back > limit else 0.0
+        out.append(TripTimes(t, times, late, returns))
+        t = back + float(fl.reload[vehicle])
+    return out
+
+
+def tour_latency(tab: Tables, fl: Fleet, vehicle: int, trips: Sequence[Sequence[int]], capacity: float) -> float:
+    """Worst-case latency of a vehicle's trips, ``inf`` when a window, a return or ``capacity`` is missed.
+
+    The cost and feasibility of a tour as exact methods see them (trip counts and parcels on
+    board are the evaluator's to check).
+    """
+    total = 0.0
+    for trip in schedule_tour(tab, fl, vehicle, trips):
+        tt = trip.times
+        if tt.load > capacity + TOLERANCE or trip.return_lateness > TOLERANCE or np.any(tt.lateness > TOLERANCE):
+            return math.inf
+        total += tt.latency
+    return total
 
 
 # ---------------------------------------------------------------------- screening
