@@ -57,8 +57,9 @@ WARM_STARTS = ("auto", "construct", "hgs", "none")
 def choose_method(data: ProblemData) -> tuple[str, str]:
     """The method ``auto`` uses for ``data``, and why.
 
-    Branch-and-price where it applies (nominal and box sets), the strong MILP where only it
-    does (a budget set), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic
+    Branch-and-price where it applies (nominal and box sets, single waves), the MILP where only
+    it does (a budget set: the strong formulation; several trips or mid-shift starts: the trips
+    formulation), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic
     search beyond, with a time limit. Each method's ``supports`` decides what it honours (an
     objective, an uncertainty set); beyond the exact methods' size an instance the genetic
     search cannot take is an :class:`InputError` saying why.
@@ -75,7 +76,8 @@ def choose_method(data: ProblemData) -> tuple[str, str]:
     reason = bp.supports(data)
     if reason is None:
         return "bp", f"branch-and-price ({n} customers, {data.uncertainty.describe()} set)"
-    return "milp", f"strong MILP, since branch-and-price does not apply: {reason}"
+    model = "strong MILP" if data.is_single_wave else "trips MILP"
+    return "milp", f"{model}, since branch-and-price does not apply: {reason}"
 
 
 def solve(
@@ -111,7 +113,8 @@ def solve(
         Seconds for the whole solve (warm start included); ``None`` for no limit.
     warm_start
         Initial plan of a method that takes one: ``"auto"`` (default; the insertion heuristic,
-        or HGS from :data:`HGS_WARM_START_FROM` customers on; none for the seed MILP),
+        or HGS from :data:`HGS_WARM_START_FROM` customers on; none for the seed MILP and for
+        several trips or mid-shift starts),
         ``"construct"``, ``"hgs"``, ``"none"``/``None``, or a :class:`Solution`.
     initial_solution
         A plan (internal customer indices) to start from; takes precedence over ``warm_start``.
@@ -222,6 +225,8 @@ def _initial_plan(
     if warm_start == "auto":
         if method.name == "hgs" or getattr(params, "formulation", None) == "seed":
             return None, "none"  # HGS builds its own population; the seed model is kept as published
+        if not data.is_single_wave:
+            return None, "none"  # the insertion heuristic and HGS plan single waves
         warm_start = "hgs" if data.num_customers >= HGS_WARM_START_FROM else "construct"
     if warm_start == "construct":
         from rccvrptw.construct import construct

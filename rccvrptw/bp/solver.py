@@ -22,10 +22,17 @@ __all__ = ["run_bp", "solve_bp", "supports_bp"]
 
 
 def supports_bp(data: ProblemData) -> str | None:
-    """``None`` when branch-and-price applies to ``data``, else why not (a budget set, delayed departures).
+    """``None`` when branch-and-price applies to ``data``, else why not (trips or mid-shift starts, a budget set,
+    delayed departures).
 
     Every weighted objective with departures at 0 is priced exactly (:mod:`rccvrptw.bp.costs`).
     """
+    if not data.is_single_wave:
+        return (
+            "method 'bp' (branch-and-price) prices single trips from the depot at time 0, not tours of several "
+            f"trips or vehicles starting mid-shift ({_fleet_plan(data)}); use method='milp' (formulation='trips', "
+            "small instances) or method='enumerate' (tiny ones)"
+        )
     if data.objective.delayed_departure:
         return (
             "method 'bp' (branch-and-price) prices routes that leave the depot at time 0, not delayed "
@@ -39,6 +46,16 @@ def supports_bp(data: ProblemData) -> str | None:
             "use method='milp' (formulation='strong')"
         )
     return None
+
+
+def _fleet_plan(data: ProblemData) -> str:
+    """``max_trips=3, vehicles starting mid-shift``: what makes ``data`` more than a single wave."""
+    parts = []
+    if data.max_trips > 1:
+        parts.append(f"max_trips={data.max_trips}")
+    if not all(st.is_default for st in data.starts):
+        parts.append("vehicles starting mid-shift")
+    return ", ".join(parts)
 
 
 #: The columns of the progress table printed with ``display`` (or ``log=True``).

@@ -1,8 +1,9 @@
 """``method="milp"``: MILP formulations of the RCCVRPTW, built with Pyomo and solved by HiGHS by default.
 
 ``FORMULATIONS`` maps a formulation name to its builder ``ProblemData -> BuiltModel``:
-``"strong"`` (the default; any uncertainty set and fleet), ``"seed"`` (the seed paper's
-model, box uncertainty only) and the ablations of the strong model. The method is
+``"strong"`` (the default for single-wave data; any uncertainty set and fleet), ``"seed"``
+(the seed paper's model, box uncertainty only), the ablations of the strong model and
+``"trips"`` (the default for several trips per vehicle or vehicles starting mid-shift). The method is
 registered as :data:`METHOD`; :func:`solve_milp` is the direct entry point (tests, studies).
 Branch-and-price is a method of its own (``method="bp"``).
 """
@@ -17,7 +18,16 @@ from collections.abc import Callable
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution
 from rccvrptw.methods import Context, Method
-from rccvrptw.milp.base import FORMULATION_NAMES, BuiltModel, MilpInfo, MilpParams, ModelSize, solve_built
+from rccvrptw.milp.base import (
+    AUTO_FORMULATION,
+    FORMULATION_NAMES,
+    BuiltModel,
+    MilpInfo,
+    MilpParams,
+    ModelSize,
+    choose_formulation,
+    solve_built,
+)
 from rccvrptw.milp.seed import build_seed_model, seed_supports
 from rccvrptw.milp.strong import (
     build_strong_bigm_model,
@@ -25,6 +35,7 @@ from rccvrptw.milp.strong import (
     build_strong_plain_model,
     build_strong_position_model,
 )
+from rccvrptw.milp.trips import build_trips_model, trips_supports
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 
@@ -46,6 +57,7 @@ FORMULATIONS: dict[str, Callable[[ProblemData], BuiltModel]] = {
     "strong-bigm": build_strong_bigm_model,
     "strong-pos": build_strong_position_model,
     "strong-plain": build_strong_plain_model,
+    "trips": build_trips_model,
 }
 assert tuple(FORMULATIONS) == FORMULATION_NAMES, "MilpParams validates against FORMULATION_NAMES"
 
@@ -53,26 +65,39 @@ assert tuple(FORMULATIONS) == FORMULATION_NAMES, "MilpParams validates against F
 _MIN_SOLVER_SECONDS = 0.01
 
 
-def build_model(data: ProblemData, formulation: str = "strong") -> BuiltModel:
-    """Build the Pyomo model of ``data`` in the named formulation.
+def build_model(data: ProblemData, formulation: str = AUTO_FORMULATION) -> BuiltModel:
+    """Build the Pyomo model of ``data`` in the named formulation (``"auto"``: strong or trips).
 
     Raises
     ------
     InputError
         For an unknown formulation, or one that cannot represent ``data`` (the seed model
-        and a budget, or an objective other than the seed's).
+        and a budget, or an objective other than the seed's; any but ``"trips"`` and several
+        trips or mid-shift starts; ``"trips"`` and delayed departures).
     """
     MilpParams(formulation=formulation)  # the one check of the name
-    return FORMULATIONS[formulation](data)
+    name = choose_formulation(data, formulation)
+    _check_formulation(data, name)
+    return FORMULATIONS[name](data)
+
+
+def _check_formulation(data: ProblemData, name: str) -> None:
+    """Raise the reason why formulation ``name`` cannot represent ``data``, if any."""
+    reason = seed_supports(data) if name == "seed" else trips_supports(data) if name == "trips" else None
+    if reason is not None:
+        raise InputError(reason)
 
 
 def supports(data: ProblemData) -> str | None:
-    """Every instance has a MILP: the strong formulation handles every uncertainty set, fleet and objective.
+    """Every instance has a MILP: the strong formulation (single waves) or the trips formulation (the rest).
 
-    The strong model and its ablations honour every term of the objective (priority-weighted
-    latency, idle time, distance, duration) and delayed departures. The seed formulation's
-    own limits (box uncertainty, the seed's objective) depend on the parameters and are
-    checked by the runner (:func:`rccvrptw.milp.seed.seed_supports`).
+    The strong model and its ablations honour every uncertainty set, fleet and term of the
+    objective (priority-weighted latency, idle time, distance, duration) and delayed
+    departures, for one trip per vehicle from the depot at time 0; the trips model
+    (:mod:`rccvrptw.milp.trips`) every term and limit for several trips and mid-shift starts
+    (delayed departures need single-wave data). The formulations' own limits depend on the
+    parameters and are checked by the runner (:func:`rccvrptw.milp.base.choose_formulation`,
+    :func:`rccvrptw.milp.seed.seed_supports`, :func:`rccvrptw.milp.trips.trips_supports`).
     """
     return None
 
@@ -84,18 +109,18 @@ def run(data: ProblemData, params: MilpParams, ctx: Context) -> Result:
     ------
     InputError
         When the formulation cannot represent ``data`` (the seed model and a budget, or an
-        objective other than the seed's).
+        objective other than the seed's; any but ``"trips"`` and several trips or mid-shift
+        starts; ``"trips"`` and delayed departures).
     """
-    if params.formulation == "seed":
-        reason = seed_supports(data)
-        if reason is not None:
-            raise InputError(reason)
+    name = choose_formulation(data, params.formulation)
+    _check_formulation(data, name)
     if ctx.display and not params.log:  # progress is the solver's own log, on stdout
         params = dataclasses.replace(params, log=True)
-    if data.objective.limits and params.solver == "highs":
+    if (data.objective.limits or name == "trips") and params.solver == "highs":
+        # the trips model chains departures through big-M rows: a leak would move later trips
         params = _tight_integrality(params)
     t0 = time.perf_counter()
-    built = FORMULATIONS[params.formulation](data)
+    built = FORMULATIONS[name](data)
     build_time = time.perf_counter() - t0
     return solve_built(
         data,
@@ -173,5 +198,6 @@ METHOD = Method(
     exact=True,
     accepts_stop=False,
     accepts_initial_solution=True,
-    description="Pyomo MILP (strong formulation by default, or the seed paper's), solved by HiGHS or any Pyomo solver",
+    description="Pyomo MILP (the strong formulation, the trips formulation for several trips or mid-shift "
+    "starts, or the seed paper's), solved by HiGHS or any Pyomo solver",
 )

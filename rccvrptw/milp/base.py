@@ -24,20 +24,26 @@ from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result, Status
 
 __all__ = [
+    "AUTO_FORMULATION",
     "FORMULATION_NAMES",
     "MODEL_OBJECTIVE_RTOL",
     "BuiltModel",
     "MilpInfo",
     "MilpParams",
     "ModelSize",
+    "choose_formulation",
     "follow_successors",
     "solve_built",
 ]
 
 log = logging.getLogger(__name__)
 
-#: Every formulation of ``method="milp"``: the default, the seed paper's model, the ablations.
-FORMULATION_NAMES: tuple[str, ...] = ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain")
+#: Every formulation of ``method="milp"``: the single-wave default, the seed paper's model, the
+#: ablations, and the multi-trip model (trips, vehicles starting mid-shift).
+FORMULATION_NAMES: tuple[str, ...] = ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain", "trips")
+
+#: ``formulation="auto"`` (the default): ``"strong"`` for single-wave data, ``"trips"`` otherwise.
+AUTO_FORMULATION = "auto"
 
 #: Relative slack allowed between a model's objective and the evaluator's objective of the same
 #: routes: the solver's primal feasibility tolerance accumulates along a route's schedule chain.
@@ -51,10 +57,13 @@ class MilpParams:
     Parameters
     ----------
     formulation
-        ``"strong"`` (default: vehicle types, flows, per-arc big-M, layered latencies for a
-        budget), ``"seed"`` (the seed paper's three-index model, box uncertainty only) or an
-        ablation of the strong model: ``"strong-bigm"`` (no time flow), ``"strong-pos"``
-        (position flows added), ``"strong-plain"`` (no latency flow, tightening or time flow).
+        ``"auto"`` (default: ``"strong"`` for single-wave data, ``"trips"`` for several trips
+        or vehicles starting mid-shift, :func:`choose_formulation`), ``"strong"`` (vehicle
+        types, flows, per-arc big-M, layered latencies for a budget), ``"seed"`` (the seed
+        paper's three-index model, box uncertainty only), ``"trips"`` (trip slots per
+        vehicle: multi-trip tours and mid-shift starts) or an ablation of the strong model:
+        ``"strong-bigm"`` (no time flow), ``"strong-pos"`` (position flows added),
+        ``"strong-plain"`` (no latency flow, tightening or time flow).
     solver
         Pyomo solver name; ``"highs"`` (default) uses highspy and accepts a MIP start.
     gap
@@ -68,7 +77,7 @@ class MilpParams:
         Extra solver-specific options, passed through unchanged.
     """
 
-    formulation: str = "strong"
+    formulation: str = AUTO_FORMULATION
     solver: str = "highs"
     gap: float = 1e-6
     threads: int | None = None
@@ -81,8 +90,11 @@ class MilpParams:
                 "formulation 'setpart': branch-and-price is its own method now; use method='bp' "
                 f"(formulations of method 'milp': {', '.join(FORMULATION_NAMES)})"
             )
-        if self.formulation not in FORMULATION_NAMES:
-            raise InputError(f"formulation {self.formulation!r}: unknown; choose one of {', '.join(FORMULATION_NAMES)}")
+        if self.formulation != AUTO_FORMULATION and self.formulation not in FORMULATION_NAMES:
+            raise InputError(
+                f"formulation {self.formulation!r}: unknown; choose one of {', '.join(FORMULATION_NAMES)} "
+                f"(or {AUTO_FORMULATION!r})"
+            )
         if not self.solver or not isinstance(self.solver, str):
             raise InputError(f"solver: expected a Pyomo solver name such as 'highs', got {self.solver!r}")
         if isinstance(self.gap, bool) or not isinstance(self.gap, int | float) or not (0 <= self.gap < 1):
@@ -101,6 +113,31 @@ class MilpParams:
                     f"solver_options: expected a mapping from option names to values, got {self.solver_options!r}"
                 )
             object.__setattr__(self, "solver_options", types.MappingProxyType(dict(self.solver_options)))
+
+
+def choose_formulation(data: ProblemData, formulation: str) -> str:
+    """The formulation ``formulation`` stands for on ``data`` (``"auto"``: strong or trips), or why it cannot.
+
+    Every formulation but ``"trips"`` plans one trip per vehicle, from the depot at time 0.
+
+    Raises
+    ------
+    InputError
+        For a formulation other than ``"trips"`` on data with several trips or mid-shift starts.
+    """
+    if formulation == AUTO_FORMULATION:
+        return "strong" if data.is_single_wave else "trips"
+    if formulation != "trips" and not data.is_single_wave:
+        what = []
+        if data.max_trips > 1:
+            what.append(f"max_trips={data.max_trips}")
+        if not all(st.is_default for st in data.starts):
+            what.append("vehicles starting mid-shift")
+        raise InputError(
+            f"formulation {formulation!r} plans one trip per vehicle from the depot at time 0, and "
+            f"{data.name!r} has {' and '.join(what)}; use formulation='trips' (the default for such data)"
+        )
+    return formulation
 
 
 @dataclass(frozen=True)

@@ -50,6 +50,11 @@ def seed_supports(data: ProblemData) -> str | None:
     (which needs one latency per number of deviations used) is out of its reach, and so is
     any objective but the seed's (unweighted latency, every route leaving at 0).
     """
+    if not data.is_single_wave:
+        return (
+            f"formulation 'seed' plans one trip per vehicle from the depot at time 0, and {data.name!r} has "
+            "several trips or vehicles starting mid-shift; use formulation='trips' (the default for such data)"
+        )
     if not data.latency_only:
         return (
             f"formulation 'seed' is kept as published and optimises unweighted latency only, not "

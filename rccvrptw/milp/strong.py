@@ -47,7 +47,7 @@ from pyomo.common.collections import ComponentMap
 from rccvrptw.arcs import eliminate_arcs
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, assign_vehicles, best_departure
-from rccvrptw.milp.base import BuiltModel, model_size
+from rccvrptw.milp.base import BuiltModel, choose_formulation, model_size
 from rccvrptw.objective import TERMS, Objective
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import Tables, schedule_route, tables, within
@@ -213,6 +213,7 @@ def build_strong_model(data: ProblemData, options: StrongOptions | None = None) 
     Ngueveu, S. U., Prins, C. & Wolfler Calvo, R. (2010). An effective memetic algorithm
     for the cumulative capacitated vehicle routing problem (CCVRP flow bounds).
     """
+    choose_formulation(data, "strong")  # one trip per vehicle from the depot at time 0, or an InputError
     opts = options or StrongOptions()
     net = _network(data, tighten=opts.tighten)
     terms = None if data.latency_only else _objective_terms(data)
