@@ -67,7 +67,7 @@ from __future__ import annotations
 
 import itertools
 import logging
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -157,6 +157,8 @@ class _TripNetwork:
         Per slot, its :class:`_SlotData`.
     xarcs, xarc_set
         Binary arcs ``(v, t, i, j)`` (list and set).
+    arcs_of
+        The binary arcs of each slot.
     arcs
         Arcs ``(i, j)`` into customers (``i = 0``: some slot's first arc), summed over slots.
     slots_on
@@ -183,6 +185,7 @@ class _TripNetwork:
     slot: dict[_Slot, _SlotData]
     xarcs: list[_XArc]
     xarc_set: frozenset[_XArc]
+    arcs_of: dict[_Slot, list[_XArc]]
     arcs: list[_Arc]
     slots_on: dict[_Arc, list[_Slot]]
     returning: list[_Slot]
@@ -223,11 +226,13 @@ def build_trips_model(data: ProblemData) -> BuiltModel:
     _add_routing(m, net)
     _add_count_flow(m, net)
     _add_schedule(m, net)
+    _add_trip_times(m, net)
     _add_departures(m, net)
     if net.exact:
         _add_exact_schedule(m, net)
     if net.ends:
         _add_nominal_ends(m, data, net)
+        _add_nominal_flow(m, data, net)
     if net.distance:
         _add_return_distances(m, data, net)
     _add_objective(m, data, net)
@@ -314,8 +319,10 @@ def _network(data: ProblemData) -> _TripNetwork:
             if not tab.return_to_depot or within(float(ready[i] + s[i] + base[i, 0]), sd.horizon):
                 xarcs.append((v, t, i, 0))
     slots_on: dict[_Arc, list[_Slot]] = {}
+    arcs_of: dict[_Slot, list[_XArc]] = {key: [] for key in slots}
     for v, t, i, j in xarcs:
         slots_on.setdefault((i, j), []).append((v, t))
+        arcs_of[(v, t)].append((v, t, i, j))
     returning = [(v, t) for (v, t) in slots if tab.return_to_depot or t < trips - 1]
     w = data.objective
     ends = any(w.weights[name] > 0 or name in w.limits for name in ("idle", "duration"))
@@ -335,6 +342,7 @@ def _network(data: ProblemData) -> _TripNetwork:
         slot=slot,
         xarcs=xarcs,
         xarc_set=frozenset(xarcs),
+        arcs_of=arcs_of,
         arcs=sorted(a for a in slots_on if a[1] != 0),
         slots_on=slots_on,
         returning=returning,
@@ -391,9 +399,7 @@ def _add_variables(m: pyo.ConcreteModel, net: _TripNetwork) -> None:
 def _add_routing(m: pyo.ConcreteModel, net: _TripNetwork) -> None:
     """Serve once, leave and return once per used slot, conservation, capacity, symmetry breaking."""
     q = net.tab.demand
-    by_slot: dict[_Slot, list[_XArc]] = {s: [] for s in net.slots}
-    for a in net.xarcs:
-        by_slot[(a[0], a[1])].append(a)
+    by_slot = net.arcs_of
     due = net.tab.due
 
     def serve(_m: Any, j: int) -> Any:
@@ -524,6 +530,25 @@ def _add_schedule(m: pyo.ConcreteModel, net: _TripNetwork) -> None:
     m.in_time = pyo.Constraint(net.returning, rule=in_time)
 
 
+def _add_trip_times(m: pyo.ConcreteModel, net: _TripNetwork) -> None:
+    """``R[s] ≥ D[s] + Σ (srv_i + d_ij) x[s,i,j]``: a trip takes at least its driving and service (a cut)."""
+    tab = net.tab
+    s, base = tab.service, tab.base
+
+    def cost(a: _XArc) -> float:
+        v, t, i, j = a
+        if i == 0:
+            return net.slot[(v, t)].lead[j][0]
+        return float(s[i] + base[i, j])
+
+    m.trip_time = pyo.Constraint(
+        net.returning,
+        rule=lambda _m, v, t: (
+            m.R[v, t] >= _departure(m, net, v, t) + sum(cost(a) * m.x[a] for a in net.arcs_of[(v, t)])
+        ),
+    )
+
+
 def _add_departures(m: pyo.ConcreteModel, net: _TripNetwork) -> None:
     """``D[v,t] = R[v,t−1] + reload_v`` for a used trip ``t ≥ 1``, 0 unused.
 
@@ -610,10 +635,11 @@ def _nominal_start(m: pyo.ConcreteModel, net: _TripNetwork, j: int) -> Any:
 
 
 def _add_nominal_ends(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork) -> None:
-    """A box's nominal starts ``sn`` (their own recursion on ``d̄``) and the last nominal starts ``z``.
+    """A box's nominal starts ``sn`` (their own recursion on ``d̄``) and each trip's last nominal start ``z[s]``.
 
-    ``z_j ≥ sn_j − u_j (1 − X_j0)``, ``z_j ≥ r_j X_j0``: ``z_j`` is the last nominal start of the
-    trip ending at ``j`` (0 elsewhere) at an optimum.
+    ``z[s] ≥ sn_j − u_j (1 − x[s,j,0])``, ``z[s] ≥ Σ_j r_j x[s,j,0]``: ``z[s]`` is the last nominal
+    start of trip ``s`` (0 unused) at an optimum. Every trip's idle time is at least 0 (a cut: the
+    telescoped expression is exact at integer points only).
     """
     tab = net.tab
     s, ready, due = tab.service, tab.ready, tab.due
@@ -642,13 +668,93 @@ def _add_nominal_ends(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork
             return m.sn[j] >= m.D[v, t] + lead - bm * (1 - m.x[v, t, 0, j])
 
         m.nominal_first = pyo.Constraint(firsts, rule=first)
-    last = [j for j in net.customers if (j, 0) in net.slots_on]
-    m.last_start = pyo.Var(last, bounds=lambda _m, j: (0.0, float(due[j])))
+    returns = [(v, t, i) for (v, t, i, j) in net.xarcs if j == 0]
+    high = {key: max([0.0, *(float(due[i]) for (_, _, i, j) in arcs if j == 0)]) for key, arcs in net.arcs_of.items()}
+    m.last_start = pyo.Var(net.slots, bounds=lambda _m, v, t: (0.0, high[(v, t)]))
     m.last_low = pyo.Constraint(
-        last,
-        rule=lambda _m, j: m.last_start[j] >= _nominal_start(m, net, j) - float(due[j]) * (1 - _x_sum(m, net, j, 0)),
+        returns,
+        rule=lambda _m, v, t, j: (
+            m.last_start[v, t] >= _nominal_start(m, net, j) - float(due[j]) * (1 - m.x[v, t, j, 0])
+        ),
     )
-    m.last_ready = pyo.Constraint(last, rule=lambda _m, j: m.last_start[j] >= float(ready[j]) * _x_sum(m, net, j, 0))
+    m.last_ready = pyo.Constraint(
+        net.slots,
+        rule=lambda _m, v, t: (
+            m.last_start[v, t] >= sum(float(ready[a[2]]) * m.x[a] for a in net.arcs_of[(v, t)] if a[3] == 0)
+        ),
+    )
+    # every trip waits at least 0 (its idle time's expression is exact only at integer points)
+    m.idle_low = pyo.Constraint(net.slots, rule=lambda _m, v, t: _trip_terms(m, data, net, v, t)["idle"] >= 0)
+
+
+def _add_nominal_flow(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork) -> None:
+    r"""A big-M-free copy of the nominal schedule (a time flow, cuts that the true values meet).
+
+    ``yn[a] = N_i x_a`` on every arc ``a`` out of customer ``i`` (``N`` the nominal starts;
+    between customers summed over slots, returns per slot) and ``yd[s,j] = D[s] x[s,0,j]`` on
+    first arcs: ``r_i x ≤ yn ≤ u_i x``, ``Σ_out yn = N_i``, ``Σ_j yd[s,j] = D[s]``,
+    ``N_j ≥ Σ_i yn_ij + (srv_i + d̄_ij) X_ij + Σ_s yd[s,j] + lead x[s,0,j]`` and
+    ``z[s] ≥ Σ_j yn[s,j,0]``: tight on fractional arcs, which the last nominal start of a trip
+    (hence idle time and duration) needs.
+    """
+    tab = net.tab
+    s, ready, due = tab.service, tab.ready, tab.due
+    d = np.asarray(data.travel_time, dtype=np.float64)
+    inner = [(i, j) for (i, j) in net.arcs if i != 0]
+    returns = [(v, t, i) for (v, t, i, j) in net.xarcs if j == 0]
+    firsts = [(v, t, j) for (v, t, i, j) in net.xarcs if i == 0 and t > 0]
+    m.yn = pyo.Var(inner, bounds=lambda _m, i, j: (0.0, float(due[i])))
+    m.yn_back = pyo.Var(returns, bounds=lambda _m, v, t, i: (0.0, float(due[i])))
+    m.yd = pyo.Var(firsts, bounds=lambda _m, v, t, j: (0.0, net.slot[(v, t)].depart_high))
+    m.yn_low = pyo.Constraint(inner, rule=lambda _m, i, j: m.yn[i, j] >= float(ready[i]) * _x_sum(m, net, i, j))
+    m.yn_up = pyo.Constraint(inner, rule=lambda _m, i, j: m.yn[i, j] <= float(due[i]) * _x_sum(m, net, i, j))
+    m.yn_back_low = pyo.Constraint(
+        returns, rule=lambda _m, v, t, i: m.yn_back[v, t, i] >= float(ready[i]) * m.x[v, t, i, 0]
+    )
+    m.yn_back_up = pyo.Constraint(
+        returns, rule=lambda _m, v, t, i: m.yn_back[v, t, i] <= float(due[i]) * m.x[v, t, i, 0]
+    )
+    m.yd_up = pyo.Constraint(
+        firsts, rule=lambda _m, v, t, j: m.yd[v, t, j] <= net.slot[(v, t)].depart_high * m.x[v, t, 0, j]
+    )
+    later = [(v, t) for (v, t) in net.slots if t > 0]
+    m.yd_sum = pyo.Constraint(
+        later, rule=lambda _m, v, t: sum(m.yd[v, t, j] for (vv, tt, j) in firsts if (vv, tt) == (v, t)) == m.D[v, t]
+    )
+    out_inner: dict[int, list[_Arc]] = {i: [] for i in net.customers}
+    into_inner: dict[int, list[_Arc]] = {j: [] for j in net.customers}
+    for i, j in inner:
+        out_inner[i].append((i, j))
+        into_inner[j].append((i, j))
+    out_back: dict[int, list[tuple[int, int, int]]] = {i: [] for i in net.customers}
+    for key in returns:
+        out_back[key[2]].append(key)
+    into_first: dict[int, list[_XArc]] = {j: [] for j in net.customers}
+    for a in net.xarcs:
+        if a[2] == 0:
+            into_first[a[3]].append(a)
+    m.yn_out = pyo.Constraint(
+        net.customers,
+        rule=lambda _m, i: (
+            sum(m.yn[a] for a in out_inner[i]) + sum(m.yn_back[k] for k in out_back[i]) == _nominal_start(m, net, i)
+        ),
+    )
+
+    def arrive(_m: Any, j: int) -> Any:
+        reach: Any = sum(m.yn[a] + float(s[a[0]] + d[a[0], j]) * _x_sum(m, net, *a) for a in into_inner[j])
+        for v, t, _, _ in into_first[j]:
+            sd = net.slot[(v, t)]
+            dep = m.yd[v, t, j] if t > 0 else (sd.departure or 0.0) * m.x[v, t, 0, j]
+            reach += dep + sd.nominal_lead[j] * m.x[v, t, 0, j]
+        return _nominal_start(m, net, j) >= reach
+
+    m.yn_in = pyo.Constraint(net.customers, rule=arrive)
+    m.yn_last = pyo.Constraint(
+        net.slots,
+        rule=lambda _m, v, t: (
+            m.last_start[v, t] >= sum(m.yn_back[v, t, i] for (vv, tt, i) in returns if (vv, tt) == (v, t))
+        ),
+    )
 
 
 def _add_return_distances(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork) -> None:
@@ -689,36 +795,62 @@ def _add_objective(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork) -
 
 
 def _weighted_terms(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork, weights: Mapping[str, float]) -> Any:
-    r"""``Σ weights[term] · term`` as a linear expression (terms not in ``weights`` weigh 0).
-
-    Per trip ``0 → v1 → … → vm`` leaving at ``D``: idle time ``sn_vm − D − [depot] srv_0 − Σ_(k<m)
-    srv_vk − Σ d̄`` over its arcs up to ``vm`` (the first from the trip's origin); duration
-    ``sn_vm + srv_vm + [return driven] d̄_vm0 − D``; distance the arcs driven.
-    """
-    latency, idle, distance, duration = (float(weights.get(name, 0.0)) for name in TERMS)
+    """``Σ weights[term] · term`` as a linear expression (terms not in ``weights`` weigh 0): latency per
+    customer, the other terms per trip (:func:`_trip_terms`)."""
+    latency = float(weights.get("latency", 0.0))
     p = np.asarray(data.priority, dtype=np.float64)
-    d = np.asarray(data.travel_time, dtype=np.float64)
-    s, back = net.tab.service, net.tab.return_to_depot
-    ends = idle + duration
-    expr: Any = -idle * float(s[1:].sum()) if idle else 0.0
+    expr: Any = 0.0
     if latency > 0:
         expr += sum(latency * float(p[j]) * m.l[j, net.top] for j in net.customers if p[j] > 0)
-    for v, t, i, j in net.xarcs:
-        sd = net.slot[(v, t)]
-        if j != 0:
-            cost = (distance - idle) * (sd.first_distance[j] if i == 0 else float(d[i, j]))
-            if i == 0 and sd.from_depot:
-                cost -= idle * float(s[0])
-        else:
-            cost = ends * float(s[i]) + ((distance + duration) * float(d[i, 0]) if back else 0.0)
-        if cost != 0.0:
-            expr += cost * m.x[v, t, i, j]
-    if ends > 0:
-        expr += sum(ends * m.last_start[j] for j in m.last_start)
-        expr -= sum(ends * _departure(m, net, v, t) for (v, t) in net.slots)
-    if (distance + duration) > 0 and m.component("rd") is not None:
-        expr += sum((distance + duration) * m.rd[key] for key in m.rd)
+    others = {name: float(weights.get(name, 0.0)) for name in TERMS if name != "latency"}
+    for v, t in net.slots:
+        terms = _trip_terms(m, data, net, v, t, [name for name, w in others.items() if w > 0])
+        for name, term in terms.items():
+            expr += others[name] * term
     return expr
+
+
+def _trip_terms(
+    m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork, v: int, t: int, names: Sequence[str] = ("idle",)
+) -> dict[str, Any]:
+    r"""Idle time, distance and duration (those in ``names``) of trip ``t`` of vehicle ``v`` as linear expressions.
+
+    For a trip ``0 → v1 → … → vm`` leaving at ``D``: idle time ``sn_vm − D − [depot] srv_0 −
+    Σ_(k<m) srv_vk − Σ d̄`` over its arcs up to ``vm`` (the first from the trip's origin, on its
+    own row), by telescoping the nominal waits; duration ``sn_vm + srv_vm + [return driven] d̄_vm0
+    − D``; distance the arcs driven. ``sn_vm`` is ``last_start[v,t]``; an unused trip's terms are 0.
+    """
+    d = np.asarray(data.travel_time, dtype=np.float64)
+    s = net.tab.service
+    sd = net.slot[(v, t)]
+    arcs = net.arcs_of[(v, t)]
+    rd = m.component("rd")
+    driven: Any = 0.0  # nominal travel up to the last customer
+    served: Any = 0.0  # service of every customer but the last
+    returned: Any = 0.0  # the return, when it is driven
+    last_service: Any = 0.0
+    for a in arcs:
+        _, _, i, j = a
+        if j != 0:
+            driven += (sd.first_distance[j] if i == 0 else float(d[i, j])) * m.x[a]
+            served += float(s[j]) * m.x[a]
+        else:
+            served -= float(s[i]) * m.x[a]
+            last_service += float(s[i]) * m.x[a]
+            if net.tab.return_to_depot:
+                returned += float(d[i, 0]) * m.x[a]
+    if rd is not None and (v, t) in rd:
+        returned += rd[v, t]
+    out: dict[str, Any] = {}
+    if "distance" in names:
+        out["distance"] = driven + returned
+    if "idle" in names or "duration" in names:
+        start = _departure(m, net, v, t) + (float(s[0]) * m.u[v, t] if sd.from_depot else 0.0)
+        if "idle" in names:
+            out["idle"] = m.last_start[v, t] - start - served - driven
+        if "duration" in names:
+            out["duration"] = m.last_start[v, t] + last_service + returned - _departure(m, net, v, t)
+    return out
 
 
 # ---------------------------------------------------------------------- reading and writing plans
@@ -828,7 +960,15 @@ def _write_trip(
         if net.own_nominal:
             for c, sn in zip(trip, nominal_start):
                 values[m.sn[c]] = float(sn)
-        values[m.last_start[last]] = float(nominal_start[-1])
+        values[m.last_start[v, t]] = float(nominal_start[-1])
+    if m.component("yn") is not None:
+        nominal_start = nominal.times.start[:, 0]
+        for pos, (i, j) in enumerate(itertools.pairwise(path[1:])):
+            if j != 0:
+                values[m.yn[i, j]] = float(nominal_start[pos])
+        values[m.yn_back[v, t, last]] = float(nominal_start[-1])
+        if t > 0:
+            values[m.yd[v, t, trip[0]]] = float(times.departure)
     if m.component("rd") is not None and (v, t) in m.rd and t + 1 < count:
         values[m.rd[v, t]] = float(data.travel_time[last, 0])
     if net.exact:
