@@ -232,7 +232,6 @@ def build_trips_model(data: ProblemData) -> BuiltModel:
         _add_exact_schedule(m, net)
     if net.ends:
         _add_nominal_ends(m, data, net)
-        _add_nominal_flow(m, data, net)
     if net.distance:
         _add_return_distances(m, data, net)
     _add_objective(m, data, net)
@@ -446,7 +445,8 @@ def _add_count_flow(m: pyo.ConcreteModel, net: _TripNetwork) -> None:
         if i != 0:
             out_of[i].append((i, j))
     m.gflow = pyo.Constraint(
-        net.customers, rule=lambda _m, h: sum(m.g[a] for a in into[h]) - sum(m.g[a] for a in out_of[h]) == 1
+        [h for h in net.customers if into[h]],  # a customer no trip reaches makes ``serve`` infeasible
+        rule=lambda _m, h: sum(m.g[a] for a in into[h]) - sum(m.g[a] for a in out_of[h]) == 1,
     )
     m.glow = pyo.Constraint(net.arcs, rule=lambda _m, i, j: m.g[i, j] >= _x_sum(m, net, i, j))
     m.gup = pyo.Constraint(
@@ -687,76 +687,6 @@ def _add_nominal_ends(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork
     m.idle_low = pyo.Constraint(net.slots, rule=lambda _m, v, t: _trip_terms(m, data, net, v, t)["idle"] >= 0)
 
 
-def _add_nominal_flow(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork) -> None:
-    r"""A big-M-free copy of the nominal schedule (a time flow, cuts that the true values meet).
-
-    ``yn[a] = N_i x_a`` on every arc ``a`` out of customer ``i`` (``N`` the nominal starts;
-    between customers summed over slots, returns per slot) and ``yd[s,j] = D[s] x[s,0,j]`` on
-    first arcs: ``r_i x ≤ yn ≤ u_i x``, ``Σ_out yn = N_i``, ``Σ_j yd[s,j] = D[s]``,
-    ``N_j ≥ Σ_i yn_ij + (srv_i + d̄_ij) X_ij + Σ_s yd[s,j] + lead x[s,0,j]`` and
-    ``z[s] ≥ Σ_j yn[s,j,0]``: tight on fractional arcs, which the last nominal start of a trip
-    (hence idle time and duration) needs.
-    """
-    tab = net.tab
-    s, ready, due = tab.service, tab.ready, tab.due
-    d = np.asarray(data.travel_time, dtype=np.float64)
-    inner = [(i, j) for (i, j) in net.arcs if i != 0]
-    returns = [(v, t, i) for (v, t, i, j) in net.xarcs if j == 0]
-    firsts = [(v, t, j) for (v, t, i, j) in net.xarcs if i == 0 and t > 0]
-    m.yn = pyo.Var(inner, bounds=lambda _m, i, j: (0.0, float(due[i])))
-    m.yn_back = pyo.Var(returns, bounds=lambda _m, v, t, i: (0.0, float(due[i])))
-    m.yd = pyo.Var(firsts, bounds=lambda _m, v, t, j: (0.0, net.slot[(v, t)].depart_high))
-    m.yn_low = pyo.Constraint(inner, rule=lambda _m, i, j: m.yn[i, j] >= float(ready[i]) * _x_sum(m, net, i, j))
-    m.yn_up = pyo.Constraint(inner, rule=lambda _m, i, j: m.yn[i, j] <= float(due[i]) * _x_sum(m, net, i, j))
-    m.yn_back_low = pyo.Constraint(
-        returns, rule=lambda _m, v, t, i: m.yn_back[v, t, i] >= float(ready[i]) * m.x[v, t, i, 0]
-    )
-    m.yn_back_up = pyo.Constraint(
-        returns, rule=lambda _m, v, t, i: m.yn_back[v, t, i] <= float(due[i]) * m.x[v, t, i, 0]
-    )
-    m.yd_up = pyo.Constraint(
-        firsts, rule=lambda _m, v, t, j: m.yd[v, t, j] <= net.slot[(v, t)].depart_high * m.x[v, t, 0, j]
-    )
-    later = [(v, t) for (v, t) in net.slots if t > 0]
-    m.yd_sum = pyo.Constraint(
-        later, rule=lambda _m, v, t: sum(m.yd[v, t, j] for (vv, tt, j) in firsts if (vv, tt) == (v, t)) == m.D[v, t]
-    )
-    out_inner: dict[int, list[_Arc]] = {i: [] for i in net.customers}
-    into_inner: dict[int, list[_Arc]] = {j: [] for j in net.customers}
-    for i, j in inner:
-        out_inner[i].append((i, j))
-        into_inner[j].append((i, j))
-    out_back: dict[int, list[tuple[int, int, int]]] = {i: [] for i in net.customers}
-    for key in returns:
-        out_back[key[2]].append(key)
-    into_first: dict[int, list[_XArc]] = {j: [] for j in net.customers}
-    for a in net.xarcs:
-        if a[2] == 0:
-            into_first[a[3]].append(a)
-    m.yn_out = pyo.Constraint(
-        net.customers,
-        rule=lambda _m, i: (
-            sum(m.yn[a] for a in out_inner[i]) + sum(m.yn_back[k] for k in out_back[i]) == _nominal_start(m, net, i)
-        ),
-    )
-
-    def arrive(_m: Any, j: int) -> Any:
-        reach: Any = sum(m.yn[a] + float(s[a[0]] + d[a[0], j]) * _x_sum(m, net, *a) for a in into_inner[j])
-        for v, t, _, _ in into_first[j]:
-            sd = net.slot[(v, t)]
-            dep = m.yd[v, t, j] if t > 0 else (sd.departure or 0.0) * m.x[v, t, 0, j]
-            reach += dep + sd.nominal_lead[j] * m.x[v, t, 0, j]
-        return _nominal_start(m, net, j) >= reach
-
-    m.yn_in = pyo.Constraint(net.customers, rule=arrive)
-    m.yn_last = pyo.Constraint(
-        net.slots,
-        rule=lambda _m, v, t: (
-            m.last_start[v, t] >= sum(m.yn_back[v, t, i] for (vv, tt, i) in returns if (vv, tt) == (v, t))
-        ),
-    )
-
-
 def _add_return_distances(m: pyo.ConcreteModel, data: ProblemData, net: _TripNetwork) -> None:
     """``rd[v,t] ≥ Σ_i d̄_i0 x[v,t,i,0] − M (1 − u[v,t+1])``: the return of a trip followed by another is driven."""
     d = data.travel_time
@@ -961,14 +891,6 @@ def _write_trip(
             for c, sn in zip(trip, nominal_start):
                 values[m.sn[c]] = float(sn)
         values[m.last_start[v, t]] = float(nominal_start[-1])
-    if m.component("yn") is not None:
-        nominal_start = nominal.times.start[:, 0]
-        for pos, (i, j) in enumerate(itertools.pairwise(path[1:])):
-            if j != 0:
-                values[m.yn[i, j]] = float(nominal_start[pos])
-        values[m.yn_back[v, t, last]] = float(nominal_start[-1])
-        if t > 0:
-            values[m.yd[v, t, trip[0]]] = float(times.departure)
     if m.component("rd") is not None and (v, t) in m.rd and t + 1 < count:
         values[m.rd[v, t]] = float(data.travel_time[last, 0])
     if net.exact:
@@ -999,10 +921,10 @@ def _write_choices(
             cands[_WAIT] = float(ready[c])
             pick = max(cands, key=lambda k: (cands[k], -k))
             values[m.w[c, g, pick]] = 1.0
-    if net.tab.layers and (v, t) in m.wr:
-        values[m.wr[v, t, _DEV]] = 0.0
+    if net.tab.layers and (v, t, _BASE) in m.wr:
         i = trip[-1]
         top = net.top
         on_base = float(start[-1, top] + s[i] + base[i, 0])
         on_dev = float(start[-1, top - 1] + s[i] + dev[i, 0])
-        values[m.wr[v, t, _BASE if on_base >= on_dev else _DEV]] = 1.0
+        values[m.wr[v, t, _BASE]] = 1.0 if on_base >= on_dev else 0.0
+        values[m.wr[v, t, _DEV]] = 0.0 if on_base >= on_dev else 1.0
