@@ -216,12 +216,12 @@ def test_heterogeneous_fleet_uses_types() -> None:
 
 
 def test_registry() -> None:
-    """The method is registered with its typed parameters; strong is the default formulation."""
+    """The method is registered with its typed parameters; the default formulation is chosen by the data."""
     assert get_method("milp") is METHOD
     assert METHOD.params is MilpParams and METHOD.exact and METHOD.accepts_initial_solution
     assert not METHOD.accepts_stop
-    assert MilpParams().formulation == "strong"
-    assert tuple(FORMULATIONS) == ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain")
+    assert MilpParams().formulation == "auto"
+    assert tuple(FORMULATIONS) == ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain", "trips")
     assert METHOD.make_params(formulation="seed", gap=1e-4) == MilpParams(formulation="seed", gap=1e-4)
     with pytest.raises(InputError, match="do not apply to method 'milp'"):
         METHOD.make_params(seed=1)
