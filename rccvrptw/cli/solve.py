@@ -79,7 +79,12 @@ def register(sub: Any) -> None:
     exact.add_argument("--threads", type=positive_int, help="solver threads")
     exact.add_argument("--log", action="store_const", const=True, help="show the solver's log")
     milp = p.add_argument_group("MILP (--method milp)")
-    milp.add_argument("--formulation", choices=sorted(FORMULATIONS), help="MILP formulation (default strong)")
+    milp.add_argument(
+        "--formulation",
+        choices=("auto", *sorted(FORMULATIONS)),
+        help="MILP formulation (default auto: strong for one trip per vehicle from the depot at time 0, "
+        "trips for several trips or vehicles starting mid-shift)",
+    )
     milp.add_argument("--solver", help="Pyomo solver name (default highs)")
     hgs = p.add_argument_group("hybrid genetic search (--method hgs)")
     hgs.add_argument(
