@@ -6,6 +6,11 @@ misses a window is cut, since every extension of it is late too. (2) A dynamic p
 vehicles and subsets chooses which subsets the vehicles serve (each at most one route,
 within its capacity). The schedules follow the evaluator's recursion, including the budget
 layers, and the final plan is re-checked by :func:`rccvrptw.evaluate`.
+
+With several trips or vehicles that start mid-shift (``not data.is_single_wave``) stage (1)
+runs once per vehicle over whole *tours*: after any stop the search may also go back to the
+depot, reload and begin the next trip (at most ``max_trips``), the first trip leaves from the
+vehicle's start and holds its parcels on board; stage (2) then picks one tour per vehicle.
 """
 
 from __future__ import annotations
@@ -16,13 +21,20 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from rccvrptw.errors import EvaluationMismatchError, InputError
-from rccvrptw.evaluate import Solution, evaluate_route, route_objective, verified
+from rccvrptw.evaluate import Solution, evaluate_route, route_objective, tour_objective, verified
 from rccvrptw.methods import Context, Method
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
-from rccvrptw.schedule import IMPROVEMENT, TOLERANCE, depart, extend, return_lateness, tables, within
+from rccvrptw.schedule import IMPROVEMENT, TOLERANCE, depart, extend, fleet, return_lateness, tables, within
 
-__all__ = ["MAX_ENUMERATION_CUSTOMERS", "METHOD", "EnumerateParams", "best_single_routes", "solve_enumerate"]
+__all__ = [
+    "MAX_ENUMERATION_CUSTOMERS",
+    "METHOD",
+    "EnumerateParams",
+    "best_single_routes",
+    "best_tours",
+    "solve_enumerate",
+]
 
 #: Instances above this size are refused: the search grows like ``n!``.
 MAX_ENUMERATION_CUSTOMERS = 9
@@ -86,6 +98,129 @@ def best_single_routes(data: ProblemData, deadline: float = math.inf) -> tuple[l
 
     _visit_routes(data, keep, deadline)
     return cost, seq
+
+
+#: One vehicle's tour: its trips in order.
+_Tour = tuple[tuple[int, ...], ...]
+
+
+def _visit_tours(
+    data: ProblemData, vehicle: int, visit: Callable[[int, list[list[int]], float], None], deadline: float
+) -> None:
+    """Call ``visit(mask, trips, latency)`` for every feasible tour of ``vehicle``.
+
+    A depth-first search over customer sequences with a reload at the depot allowed after any
+    stop; a prefix that misses a window (or a return its horizon) is cut. The tours visited
+    deliver the vehicle's parcels on board on their first trip (only those when it starts away).
+    """
+    n = data.num_customers
+    tab = tables(data, "worst")
+    fl = fleet(data, "worst")
+    due = data.due.tolist()
+    dem = data.demand.tolist()
+    cap = float(data.capacity[vehicle])
+    owner = fl.onboard.tolist()
+    onboard = sum(1 << (c - 1) for c in range(1, n + 1) if owner[c] == vehicle)
+    only_onboard = bool(fl.away[vehicle] and fl.loaded[vehicle])
+    reload = float(fl.reload[vehicle])
+    horizon = float(fl.horizon[vehicle])
+    counter = [0]
+
+    def dfs(prev: int, mask: int, leave: list[float], latency: float, load: float, trips: list[list[int]]) -> None:
+        counter[0] += 1
+        if counter[0] % 4096 == 0 and time.perf_counter() > deadline:
+            raise TimeoutError
+        first = len(trips) == 1
+        trip = trips[-1]
+        origin = fl.origin(vehicle, 0) if first and not trip else None
+        for v in range(1, n + 1):
+            bit = 1 << (v - 1)
+            if mask & bit or (owner[v] >= 0 and owner[v] != vehicle) or (first and only_onboard and not onboard & bit):
+                continue
+            new_load = load + dem[v]
+            if not within(new_load, cap):
+                continue
+            _, start, new_leave, _late = extend(tab, leave, prev, v, origin=origin)
+            if not within(start[-1], due[v]):
+                continue
+            new_mask = mask | bit
+            new_lat = latency + start[-1]
+            trip.append(v)
+            delivered = not first or (new_mask & onboard) == onboard
+            back, late = return_lateness(tab, new_leave, v)
+            if delivered and late <= TOLERANCE and (not tab.return_to_depot or within(back, horizon)):
+                visit(new_mask, trips, new_lat)
+            dfs(v, new_mask, new_leave, new_lat, new_load, trips)
+            if delivered and len(trips) < fl.max_trips and within(back, horizon):
+                trips.append([])
+                dfs(0, new_mask, depart(tab, back + reload), new_lat, 0.0, trips)
+                trips.pop()
+            trip.pop()
+
+    start_leave = (
+        [float(fl.start_time[vehicle])] * (tab.layers + 1) if only_onboard else depart(tab, fl.first_departure(vehicle))
+    )
+    dfs(0, 0, start_leave, 0.0, 0.0, [[]])
+
+
+def best_tours(data: ProblemData, vehicle: int, deadline: float = math.inf) -> tuple[list[float], list[_Tour]]:
+    """Cheapest feasible tour of ``vehicle`` for every subset of customers (bit ``i-1`` = customer ``i``).
+
+    The empty tour costs 0 unless the vehicle has parcels on board (then ``inf``).
+    """
+    n = data.num_customers
+    weighted = not data.latency_only
+    cost = [math.inf] * (1 << n)
+    seq: list[_Tour] = [()] * (1 << n)
+    if not data.starts[vehicle].onboard:
+        cost[0] = 0.0
+
+    def keep(mask: int, trips: list[list[int]], latency: float) -> None:
+        value = tour_objective(data, vehicle, trips) if weighted else latency
+        if value < cost[mask]:
+            cost[mask] = value
+            seq[mask] = tuple(tuple(t) for t in trips)
+
+    _visit_tours(data, vehicle, keep, deadline)
+    return cost, seq
+
+
+def _combine_tours(data: ProblemData, deadline: float) -> tuple[float, list[_Tour]]:
+    """One tour per vehicle covering every customer once, at least cost (a DP over vehicles and subsets)."""
+    n = data.num_customers
+    full = (1 << n) - 1
+    f = [math.inf] * (1 << n)
+    f[0] = 0.0
+    picks: list[tuple[list[int], list[_Tour]]] = []
+    for v in range(data.num_vehicles):
+        cost, seq = best_tours(data, v, deadline)
+        g = [math.inf] * (1 << n)
+        pick = [0] * (1 << n)
+        for s in range(full + 1):
+            if time.perf_counter() > deadline:
+                raise TimeoutError
+            best = math.inf
+            t = s
+            while True:
+                ct = cost[t]
+                if ct < math.inf and f[s ^ t] + ct < best - IMPROVEMENT:
+                    best = f[s ^ t] + ct
+                    pick[s] = t
+                if t == 0:
+                    break
+                t = (t - 1) & s
+            g[s] = best
+        f = g
+        picks.append((pick, seq))
+    if f[full] == math.inf:
+        return math.inf, []
+    tours: list[_Tour] = [()] * data.num_vehicles
+    s = full
+    for v in reversed(range(data.num_vehicles)):
+        pick, seq = picks[v]
+        tours[v] = seq[pick[s]]
+        s ^= pick[s]
+    return f[full], tours
 
 
 def _subset_loads(data: ProblemData) -> list[float]:
@@ -232,10 +367,17 @@ def solve_enumerate(
             f"method 'enumerate' is for tiny instances (at most {max_customers} customers); "
             f"{data.name!r} has {n}: use method='milp' or 'hgs'"
         )
+    if data.objective.limits and not data.is_single_wave:
+        raise InputError(_LIMITS_WITH_TOURS)
     t0 = time.perf_counter()
     deadline = math.inf if time_limit is None else t0 + time_limit
+    vehicles: list[int] | None = None
     try:
-        if data.objective.limits:
+        if not data.is_single_wave:
+            total, tours = _combine_tours(data, deadline)
+            vehicles = [v for v, tour in enumerate(tours) for _ in tour]
+            routes = [trip for tour in tours for trip in tour]
+        elif data.objective.limits:
             total, routes = _combine_limited(data, deadline)
         else:
             cost, seq = best_single_routes(data, deadline)
@@ -259,7 +401,7 @@ def solve_enumerate(
             message="no assignment of customers to vehicles meets every window and capacity"
             + data.objective.limits_note(),
         )
-    solution = Solution(routes)
+    solution = Solution(routes, vehicles)
     ev = verified(data, solution, total, "enumeration")
     if progress:
         progress(f"enumerated {n} customers in {runtime:.2f} s")
@@ -276,6 +418,12 @@ def solve_enumerate(
     )
 
 
+_LIMITS_WITH_TOURS = (
+    "method 'enumerate' does not combine term limits with several trips or mid-shift starts; "
+    "use method='milp' (formulation 'trips'), or weigh the term instead"
+)
+
+
 @dataclass(frozen=True)
 class EnumerateParams:
     """Enumeration has no options: it is exact and needs none."""
@@ -283,6 +431,8 @@ class EnumerateParams:
 
 def _supports(data: ProblemData) -> str | None:
     n = data.num_customers
+    if data.objective.limits and not data.is_single_wave:
+        return _LIMITS_WITH_TOURS
     if n > MAX_ENUMERATION_CUSTOMERS:
         return (
             f"method 'enumerate' is for tiny instances (at most {MAX_ENUMERATION_CUSTOMERS} customers); "

@@ -46,7 +46,9 @@ __all__ = [
     "best_departure",
     "evaluate",
     "evaluate_route",
+    "evaluate_tour",
     "route_objective",
+    "tour_objective",
     "verified",
 ]
 
@@ -508,22 +510,38 @@ def _owners(data: ProblemData, sol: Solution) -> list[int]:
     return list(sol.vehicles)
 
 
-def _schedule_plan(data: ProblemData, sol: Solution, owners: Sequence[int]) -> list[RouteSchedule]:
-    """Every route's schedule, each vehicle's trips scheduled in turn."""
+def evaluate_tour(data: ProblemData, vehicle: int, trips: Sequence[Sequence[int]]) -> list[RouteSchedule]:
+    """Schedule the trips of ``vehicle`` in turn (internal customer indices), one report per trip.
+
+    Feasibility is not judged here (:func:`evaluate` does); the cost of the tour is
+    ``data.objective.combine`` of the sum of the trips' :attr:`RouteSchedule.terms`.
+    """
     tab = tables(data, "evaluate")
     fl = fleet(data, "evaluate")
+    first = best_departure(data, trips[0]) if data.objective.delayed_departure and trips else None
+    cap = float(data.capacity[vehicle])
+    out = []
+    for index, (trip, tt) in enumerate(zip(trips, schedule_tour(tab, fl, vehicle, trips, first_departure=first))):
+        origin = fl.origin(vehicle, index)
+        nominal_row = None if origin is None else data.starts[vehicle].travel_time
+        out.append(_route_schedule(data, trip, tt, vehicle=vehicle, index=index, capacity=cap, origin=nominal_row))
+    return out
+
+
+def tour_objective(data: ProblemData, vehicle: int, trips: Sequence[Sequence[int]]) -> float:
+    """The weighted cost (``data.objective``) of one vehicle's trips; feasibility is :func:`evaluate`'s to judge."""
+    per_trip = [r.terms for r in evaluate_tour(data, vehicle, trips)]
+    return data.objective.combine({name: sum(t[name] for t in per_trip) for name in TERMS})
+
+
+def _schedule_plan(data: ProblemData, sol: Solution, owners: Sequence[int]) -> list[RouteSchedule]:
+    """Every route's schedule, each vehicle's trips scheduled in turn."""
     out: list[RouteSchedule | None] = [None] * sol.num_routes
     for v in range(data.num_vehicles):
         idx = [k for k, owner in enumerate(owners) if owner == v]
-        if not idx:
-            continue
-        trips = [sol.routes[k] for k in idx]
-        first = best_departure(data, trips[0]) if data.objective.delayed_departure else None
-        cap = float(data.capacity[v])
-        for index, (k, tt) in enumerate(zip(idx, schedule_tour(tab, fl, v, trips, first_departure=first))):
-            origin = fl.origin(v, index)
-            nominal_row = None if origin is None else data.starts[v].travel_time
-            out[k] = _route_schedule(data, sol.routes[k], tt, vehicle=v, index=index, capacity=cap, origin=nominal_row)
+        if idx:
+            for k, sched in zip(idx, evaluate_tour(data, v, [sol.routes[k] for k in idx])):
+                out[k] = sched
     for k, owner in enumerate(owners):
         if owner < 0:  # more routes than vehicles: reported, scheduled from the depot at 0
             out[k] = evaluate_route(data, sol.routes[k], vehicle=-1, capacity=0.0, departure=0.0)

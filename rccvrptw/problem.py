@@ -652,20 +652,25 @@ class ProblemData:
 
     @property
     def is_single_wave(self) -> bool:
-        """One trip per vehicle, every vehicle at the depot at time 0 and empty (the seed's problem)."""
-        return self.max_trips == 1 and all(st.is_default for st in self.starts)
+        """The seed's problem: one trip per vehicle, every vehicle at the depot at time 0 and empty.
+
+        (Shift ends earlier than the depot's due time count only with ``return_to_depot``.)
+        """
+        shifts_bind = self.return_to_depot and bool(np.any(self.shift_end < self.due[0]))
+        return self.max_trips == 1 and all(st.is_default for st in self.starts) and not shifts_bind
 
     @property
     def interchangeable(self) -> bool:
-        """Whether vehicles differ in capacity only (same start, reload time and shift end).
+        """Whether vehicles differ in capacity only (same start, and reload times and shift ends where they matter).
 
         Plans for such a fleet need not say which vehicle drives which route.
         """
         first = self.starts[0].key()
+        horizons = np.minimum(self.shift_end, self.due[0])
         return (
             all(st.key() == first and not st.onboard for st in self.starts)
-            and bool(np.all(self.reload_time == self.reload_time[0]))
-            and bool(np.all(self.shift_end == self.shift_end[0]))
+            and (self.max_trips == 1 or bool(np.all(self.reload_time == self.reload_time[0])))
+            and ((self.max_trips == 1 and not self.return_to_depot) or bool(np.all(horizons == horizons[0])))
         )
 
     def vehicle_horizon(self, vehicle: int) -> float:

@@ -664,18 +664,24 @@ def tour_latency(tab: Tables, fl: Fleet, vehicle: int, trips: Sequence[Sequence[
 def infeasibility_reasons(data: ProblemData) -> list[str]:
     """Quick necessary conditions for feasibility; an empty list proves nothing.
 
-    Reports customers that cannot be served in time even directly from the depot (under the
-    worst case of the uncertainty set), customers that cannot get back to the depot in time
-    when ``return_to_depot`` is set, and total demand above the fleet's capacity.
+    Reports customers that cannot be served in time even directly from where a vehicle
+    starts (under the worst case of the uncertainty set), customers that cannot get back to
+    the depot in time when ``return_to_depot`` is set, and total demand above what the fleet
+    carries in all its trips.
     """
     tab = tables(data, "worst")
+    fl = fleet(data, "worst")
     reasons: list[str] = []
     for i in data.customers:
-        arr, _start, leave, late = extend(tab, depart(tab), 0, i)
+        direct = _earliest_direct(tab, fl, i)
+        if direct is None:
+            continue
+        arr, leave, late = direct
         if late > TOLERANCE:
+            where = "the depot" if data.is_single_wave else "where any vehicle starts"
             reasons.append(
                 f"customer {data.label(i)}: cannot be reached before its due time {data.due[i]:g} "
-                f"even directly from the depot (earliest worst-case arrival {arr[-1]:g})"
+                f"even directly from {where} (earliest worst-case arrival {arr:g})"
             )
             continue
         back, ret_late = return_lateness(tab, leave, i)
@@ -685,7 +691,28 @@ def infeasibility_reasons(data: ProblemData) -> list[str]:
                 f"{data.due[0]:g} (earliest worst-case return {back:g})"
             )
     total = float(data.demand[1:].sum())
-    fleet = float(data.capacity.sum())
-    if not within(total, fleet):
-        reasons.append(f"total demand {total:g} exceeds the fleet's total capacity {fleet:g}")
+    fleet_capacity = float(data.capacity.sum()) * data.max_trips
+    if not within(total, fleet_capacity):
+        trips = "" if data.max_trips == 1 else f" in {data.max_trips} trips per vehicle"
+        reasons.append(f"total demand {total:g} exceeds the fleet's total capacity {fleet_capacity:g}{trips}")
     return reasons
+
+
+def _earliest_direct(tab: Tables, fl: Fleet, i: int) -> tuple[float, list[float], float] | None:
+    """Over the vehicles, the earliest worst-case direct service of ``i``: (arrival, leave layers, lateness).
+
+    From the depot at a vehicle's first departure, or from its free start when the parcel
+    for ``i`` is on board; the least lateness wins. ``None`` when no vehicle bounds it simply.
+    """
+    best: tuple[float, list[float], float] | None = None
+    for v in range(len(fl.start_time)):
+        origin = fl.origin(v, 0)
+        if origin is not None and fl.onboard[i] != v:
+            continue  # away with other parcels on board: it reaches i only after a reload, later
+        leave = (
+            [float(fl.start_time[v])] * (tab.layers + 1) if origin is not None else depart(tab, fl.first_departure(v))
+        )
+        arr, _start, out, late = extend(tab, leave, 0, i, origin=origin)
+        if best is None or late < best[2] or (late == best[2] and arr[-1] < best[0]):
+            best = (arr[-1], out, late)
+    return best

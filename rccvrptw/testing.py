@@ -40,13 +40,14 @@ except ModuleNotFoundError as exc:  # pragma: no cover - depends on the environm
     ) from exc
 
 import itertools
+import math
 
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution
-from rccvrptw.problem import ProblemData
+from rccvrptw.problem import ProblemData, VehicleStart
 from rccvrptw.uncertainty import Box, Budget, Nominal, UncertaintySet
 
-__all__ = ["WINDOWS", "instances", "instances_with_plans", "plans", "uncertainty_sets"]
+__all__ = ["WINDOWS", "instances", "instances_with_plans", "plans", "shifts", "tour_plans", "uncertainty_sets"]
 
 #: Kinds of time windows :func:`instances` draws.
 WINDOWS = ("none", "loose", "tight")
@@ -92,6 +93,8 @@ def instances(
     uncertainty: tuple[Literal["nominal", "box", "budget"], ...] = ("nominal", "box"),
     heterogeneous: bool = True,
     return_to_depot: bool | None = False,
+    trips: bool = False,
+    starts: bool = False,
 ) -> ProblemData:
     """A small instance on integer coordinates (Euclidean travel times, rounded to 0.1).
 
@@ -110,6 +113,11 @@ def instances(
         Whether vehicles may differ in capacity.
     return_to_depot
         ``True``/``False`` fixes it; ``None`` draws it.
+    trips
+        Draw ``max_trips`` (1–3), reload times and shift ends (:func:`shifts`).
+    starts
+        Draw vehicles that start mid-shift: later start times, free positions with parcels
+        on board (:func:`shifts`).
     """
     if not 1 <= min_customers <= max_customers:
         raise InputError(f"customers: need 1 <= min_customers <= max_customers, got {min_customers}, {max_customers}")
@@ -134,7 +142,7 @@ def instances(
     same = st.integers(2, 4).map(lambda c: [float(c)] * k)
     capacity = draw(st.lists(st.integers(2, 4).map(float), min_size=k, max_size=k) if heterogeneous else same)
     demand = [0.0, *draw(st.lists(st.integers(1, 2).map(float), min_size=n, max_size=n))]
-    return ProblemData.from_coordinates(
+    data = ProblemData.from_coordinates(
         points,
         ready=ready,
         due=due,
@@ -146,6 +154,52 @@ def instances(
         return_to_depot=draw(st.booleans()) if return_to_depot is None else return_to_depot,
         name=f"drawn-{n}",
     )
+    return draw(shifts(data, trips=trips, starts=starts)) if trips or starts else data
+
+
+@st.composite
+def shifts(draw: st.DrawFn, data: ProblemData, *, trips: bool = True, starts: bool = True) -> ProblemData:
+    """``data`` with drawn trips (``max_trips`` 1–3, reload times, shift ends) and/or vehicle starts.
+
+    A drawn start is the depot at a later time, or a free position (integer travel times to
+    every node, ε as the instance's or drawn per leg) with parcels on board for some customers
+    (within capacity, each parcel on one vehicle). Shrinks to one trip and default starts.
+    """
+    changes: dict[str, object] = {}
+    k = data.num_vehicles
+    if trips:
+        changes["max_trips"] = draw(st.integers(1, 3))
+        changes["reload_time"] = draw(st.lists(st.integers(0, 10).map(float), min_size=k, max_size=k))
+        changes["shift_end"] = draw(st.sampled_from([math.inf, float(_HORIZON), 120.0]))
+    if starts:
+        size = data.num_customers + 1
+        free = list(data.customers)
+        drawn = []
+        for v in range(k):
+            time = float(draw(st.integers(0, 30)))
+            if not draw(st.booleans()):
+                drawn.append(VehicleStart(time))
+                continue
+            row = np.array(draw(st.lists(st.integers(0, 20).map(float), min_size=size, max_size=size)))
+            deviation = None
+            if not data.is_nominal and not _constant_deviation(data):
+                deviation = np.array(draw(st.lists(st.integers(0, 4).map(float), min_size=size, max_size=size)))
+            chosen = draw(st.lists(st.sampled_from(free), unique=True, max_size=2)) if free else []
+            room = float(data.capacity[v])
+            onboard = []
+            for c in chosen:
+                if float(data.demand[c]) <= room:
+                    onboard.append(c)
+                    room -= float(data.demand[c])
+                    free.remove(c)
+            drawn.append(VehicleStart(time, row, deviation, tuple(onboard)))
+        changes["starts"] = drawn
+    return data.replace(**changes)
+
+
+def _constant_deviation(data: ProblemData) -> bool:
+    eps = data.deviation[~np.eye(data.num_customers + 1, dtype=bool)]
+    return bool(eps.size == 0 or np.all(eps == eps[0]))
 
 
 @st.composite
@@ -166,3 +220,24 @@ def instances_with_plans(draw: st.DrawFn, **instance_options: object) -> tuple[P
     """An instance (options as :func:`instances`) and a plan for it."""
     data = draw(instances(**instance_options))  # type: ignore[arg-type]
     return data, draw(plans(data))
+
+
+@st.composite
+def tour_plans(draw: st.DrawFn, data: ProblemData) -> Solution:
+    """A plan with explicit vehicles: every customer once, each vehicle's share cut into trips.
+
+    Trips may exceed ``max_trips``, capacities or windows, and parcels on board may be
+    delivered late or by no one — ask :func:`rccvrptw.evaluate`.
+    """
+    order = draw(st.permutations(list(data.customers)))
+    owners = draw(st.lists(st.integers(0, data.num_vehicles - 1), min_size=len(order), max_size=len(order)))
+    routes: list[list[int]] = []
+    vehicles: list[int] = []
+    for v in range(data.num_vehicles):
+        mine = [c for c, o in zip(order, owners) if o == v]
+        cuts = draw(st.sets(st.integers(1, max(1, len(mine) - 1)), max_size=data.max_trips))
+        bounds = [0, *sorted(c for c in cuts if c < len(mine)), len(mine)]
+        for a, b in itertools.pairwise(bounds):
+            routes.append(mine[a:b])
+            vehicles.append(v)
+    return Solution(routes, vehicles)
