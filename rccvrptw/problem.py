@@ -73,7 +73,7 @@ def _node_name(i: int, labels: IntArray) -> str:
     return "depot" if i == 0 else f"customer {labels[i]}"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class VehicleStart:
     """Where, when and with what a vehicle begins its shift (default: at the depot at time 0, empty).
 
@@ -103,12 +103,26 @@ class VehicleStart:
     drive is not part of the objective.
     """
 
-    time: float = 0.0
-    travel_time: FloatArray | None = None
-    deviation: FloatArray | None = None
-    onboard: tuple[int, ...] = ()
+    time: float
+    travel_time: FloatArray | None
+    deviation: FloatArray | None
+    onboard: tuple[int, ...]
 
-    def __post_init__(self) -> None:
+    def __init__(
+        self,
+        time: float = 0.0,
+        travel_time: ArrayLike | None = None,
+        deviation: ArrayLike | None = None,
+        onboard: Sequence[int] = (),
+    ) -> None:
+        set_ = object.__setattr__
+        set_(self, "time", time)
+        set_(self, "travel_time", travel_time)
+        set_(self, "deviation", deviation)
+        set_(self, "onboard", onboard)
+        self._validate()
+
+    def _validate(self) -> None:
         t = self.time
         if isinstance(t, bool) or not isinstance(t, int | float | np.floating | np.integer):
             raise InputError(f"start: time must be a number, got {t!r}")

@@ -123,6 +123,8 @@ class Result:
             "budget": self.data.budget,
             "return_to_depot": self.data.return_to_depot,
             "routes": self.routes,
+            "route_vehicle": [r.vehicle for r in ev.routes] if ev else [],
+            "route_trip": [r.trip for r in ev.routes] if ev else [],
             "latency": {str(k): v for k, v in ev.latency().items()} if ev else {},
             "nominal_total_latency": num(ev.nominal_total_latency) if ev else None,
             "idle_time": num(ev.idle_time) if ev else None,

@@ -373,9 +373,17 @@ def simulate(
     sol = evaluation.solution
     if sol.num_routes == 0:
         raise InputError("solution: no customer is visited; nothing to simulate")
+    away = [v for v, st in enumerate(data.starts) if not st.at_depot and st.onboard]
+    if away:
+        raise InputError(
+            f"simulate: vehicle {away[0]} starts away from the depot with parcels on board; Monte Carlo "
+            "simulation drives plans whose trips all leave the depot"
+        )
     if not evaluation.feasible:
         _log.debug("simulating a plan that is not feasible for its set: %s", "; ".join(evaluation.reasons[:3]))
     plan = _plan(sol, data.return_to_depot)
+    # every trip leaves at its promised time (delayed departures, later trips, later starts)
+    departures = np.array([evaluation.routes[int(r)].departure for r in plan.route_ids])
     draw = _travel_sampler(data, plan, distribution, samples, scale, rng)
     ready = data.ready[plan.stops]
     due = data.due[plan.stops]
@@ -389,7 +397,7 @@ def simulate(
     for lo in range(0, samples, chunk):
         hi = min(samples, lo + chunk)
         travel = draw(lo, hi)
-        back = _execute(data, plan, travel, start[:, lo:hi], wait_sum, idle[lo:hi])
+        back = _execute(data, plan, travel, start[:, lo:hi], wait_sum, idle[lo:hi], departures)
         if late_returns is not None:
             late_returns[lo:hi] = (back > data.due[0] + TOLERANCE).sum(axis=0)
     return _collect(data, evaluation, plan, start, wait_sum, idle, late_returns, ready, due, qs, distribution)
@@ -453,14 +461,23 @@ def _travel_sampler(
 
 
 def _execute(
-    data: ProblemData, plan: _Plan, travel: FloatArray, start: FloatArray, wait_sum: FloatArray, idle: FloatArray
+    data: ProblemData,
+    plan: _Plan,
+    travel: FloatArray,
+    start: FloatArray,
+    wait_sum: FloatArray,
+    idle: FloatArray,
+    departures: FloatArray,
 ) -> FloatArray:
-    """Run every route on sampled ``travel`` times: fills ``start``, adds waiting; returns the return times."""
+    """Run every route on sampled ``travel`` times: fills ``start``, adds waiting; returns the return times.
+
+    Route ``j`` (in the plan's order) leaves the depot at ``departures[j]``.
+    """
     service = data.service_time
     ready = data.ready[plan.stops]
     stop_service = service[plan.stops][:, None]
     size = travel.shape[1]
-    leave = np.full((len(plan.routes), size), float(service[0]))
+    leave = np.repeat((departures + float(service[0]))[:, None], size, axis=1)
     wait = np.empty((len(plan.routes), size))
     col = 0
     for w in plan.width.tolist():

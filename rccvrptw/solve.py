@@ -222,17 +222,35 @@ def _initial_plan(
     if warm_start == "auto":
         if method.name == "hgs" or getattr(params, "formulation", None) == "seed":
             return None, "none"  # HGS builds its own population; the seed model is kept as published
+        if not data.is_single_wave:  # the insertion heuristic plans one trip per vehicle from the depot
+            return (None, "none") if get_method("hgs").supports(data) is not None else _hgs_start(data, time_limit)
         warm_start = "hgs" if data.num_customers >= HGS_WARM_START_FROM else "construct"
     if warm_start == "construct":
+        if not data.is_single_wave:
+            raise InputError(
+                "warm_start 'construct': the insertion heuristic plans one trip per vehicle, every vehicle at the "
+                "depot at time 0; use warm_start='hgs', 'none' or a Solution for trips and mid-shift starts"
+            )
         from rccvrptw.construct import construct
 
         budget = 2.0 if time_limit is None else max(0.05, min(2.0, 0.1 * time_limit))
         return construct(data, time_limit=budget), "construct"
+    reason = get_method("hgs").supports(data)
+    if reason is not None and not data.objective.delayed_departure:
+        raise InputError(f"warm_start 'hgs': {reason}")
+    return _hgs_start(data, time_limit)
+
+
+def _hgs_start(data: ProblemData, time_limit: float | None) -> tuple[Solution | None, str]:
+    """A short HGS run as the warm start (its best feasible plan, or none)."""
     hgs = get_method("hgs")
     limit = HGS_WARM_START_SECONDS if time_limit is None else max(0.1, min(HGS_WARM_START_SECONDS, 0.1 * time_limit))
     params = hgs.make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
     problem = data
-    if hgs.supports(data) is not None:
+    reason = hgs.supports(data)
+    if reason is not None and not data.objective.delayed_departure:
+        return None, "none"  # e.g. term limits: the exact method starts without a plan
+    if reason is not None:
         # HGS honours every objective but delayed departures: for those, its plan with every route
         # leaving at 0 is the start (feasible with the best departures too)
         problem = data.replace(objective=dataclasses.replace(data.objective, delayed_departure=False))

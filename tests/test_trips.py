@@ -8,7 +8,9 @@ every plan the evaluator judges, on drawn instances with trips and starts.
 from __future__ import annotations
 
 import itertools
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -118,7 +120,7 @@ def test_a_start_needs_its_deviation_when_epsilon_differs_by_arc() -> None:
     eps = np.arange(9, dtype=float).reshape(3, 3)
     with pytest.raises(InputError, match="give the deviation of its legs"):
         _line(2, epsilon=eps, starts=[VehicleStart(travel_time=[1.0, 1.0, 1.0])])
-    with pytest.raises(InputError, match="at least one trip|start: time"):
+    with pytest.raises(InputError, match="start: time"):
         VehicleStart(time=-1.0)
 
 
@@ -215,3 +217,107 @@ def test_drawn_tour_plans_are_judged_without_errors(draw: st.DataObject) -> None
     if ev.feasible:
         best = rc.solve(data, "enumerate")
         assert best.objective is not None and best.objective <= ev.objective + 1e-9
+
+
+# ---------------------------------------------------------------------- files, command line, reports
+
+
+def _operated() -> ProblemData:
+    """Three customers, two vehicles of capacity 1: one starts at customer 2's node carrying its parcel."""
+    data = _line(3, vehicles=2, max_trips=2, reload_time=4.0, epsilon=1.0)
+    start = VehicleStart(30.0, data.travel_time[2], onboard=(2,))
+    return data.replace(starts=[VehicleStart(), start], name="operated")
+
+
+def test_json_instances_keep_trips_and_starts(tmp_path: Path) -> None:
+    from rccvrptw.io import read_instance, write_json
+
+    data = _operated()
+    path = write_json(data, tmp_path / "op.json")
+    back = read_instance(path)
+    assert back.max_trips == 2 and back.reload_time.tolist() == [4.0, 4.0]
+    assert back.starts[1].onboard == (2,) and back.starts[1].time == 30.0
+    assert back.starts[1].travel_time is not None
+    assert back.starts[1].travel_time.tolist() == data.travel_time[2].tolist()
+    plan = rc.solve(data, "enumerate").solution
+    assert plan is not None
+    assert evaluate(back, plan).objective == evaluate(data, plan).objective
+
+
+def test_json_starts_by_node_id_and_their_errors(tmp_path: Path) -> None:
+    from rccvrptw.errors import InstanceFormatError
+    from rccvrptw.io import read_instance
+
+    doc = {
+        "nodes": [{"id": i, "x": 10.0 * i, "y": 0.0, "ready": 0, "due": 1000} for i in range(3)],
+        "fleet": {"vehicles": 2, "capacity": 1, "max_trips": 2, "starts": [{"time": 5, "at": 2, "onboard": [2]}, {}]},
+        "epsilon": 1.0,
+    }
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(doc))
+    data = read_instance(path)
+    assert data.starts[0].deviation is not None and data.starts[0].deviation.tolist() == [1.0, 1.0, 0.0]
+    doc["fleet"]["starts"][0]["travel_time"] = [1, 2, 3]  # type: ignore[index]
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InstanceFormatError, match=r"fleet\.starts\.0"):
+        read_instance(path)
+
+
+def test_result_json_names_vehicles_and_trips(tmp_path: Path) -> None:
+    from rccvrptw.io import read_solution, write_solution
+
+    data = _operated()
+    res = rc.solve(data, "enumerate")
+    doc = res.to_dict()
+    assert len(doc["route_vehicle"]) == len(doc["routes"]) == len(doc["route_trip"])
+    path = write_solution(res, tmp_path / "plan.json")
+    assert read_solution(path, data) == res.solution
+    assert res.solution is not None and res.solution.vehicles is not None
+    if len(set(res.solution.vehicles)) < res.solution.num_routes:
+        with pytest.raises(InputError, match="write it as JSON"):
+            write_solution(res, tmp_path / "plan.sol")
+    frame = res.schedule()
+    assert {"vehicle", "trip"} <= set(frame.columns)
+
+
+def test_cli_trips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from rccvrptw.cli import main
+    from rccvrptw.io import write_json
+
+    path = str(write_json(_line(3, capacity=1, name="line"), tmp_path / "line.json"))
+    out = tmp_path / "out.json"
+    args = ["solve", path, "--method", "enumerate", "--max-trips", "3", "--reload-time", "2", "--quiet"]
+    assert main([*args, "--output", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["route_vehicle"] == [0, 0, 0] and doc["route_trip"] == [0, 1, 2]
+    assert doc["objective"] == pytest.approx(10 + (20 + 2 + 20) + (42 + 20 + 2 + 30))
+    assert main(["solve", path, "--method", "enumerate", "--quiet"]) == 1  # one trip cannot serve three
+    capsys.readouterr()
+    for bad in (["--max-trips", "0"], ["--reload-time", "nan", "--max-trips", "2"], ["--reload-time", "3"]):
+        try:
+            code = main(["solve", path, "--method", "enumerate", *bad])
+        except SystemExit as exc:  # argparse's own exit on a malformed value
+            code = int(exc.code or 0)
+        assert code == 2
+        err = capsys.readouterr().err.strip()
+        assert err and "Traceback" not in err
+
+
+def test_monte_carlo_drives_trips_from_their_promised_departures() -> None:
+    data = _line(2, max_trips=2, reload_time=5.0)
+    plan = Solution([[1], [2]], [0, 0])
+    sim = rc.simulate(data, plan, samples=4, seed=0)
+    assert sim.customers["mean_start"].tolist() == pytest.approx(evaluate(data, plan).service_start[[1, 2]].tolist())
+
+
+def test_plots_name_vehicles_and_trips() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from rccvrptw.plotting import plot_schedule, plot_solution
+
+    data = _operated()
+    res = rc.solve(data, "enumerate")
+    labels = plot_solution(data, res).get_legend_handles_labels()[1]
+    assert any(label.startswith("vehicle 1, trip 0") for label in labels)
+    plot_schedule(data, res)

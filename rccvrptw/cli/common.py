@@ -46,6 +46,22 @@ def add_instance_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--return-to-depot", action="store_true", help="routes must be back at the depot by its due time"
     )
+    trips = parser.add_argument_group("trips (default: one trip per vehicle, as in the seed paper)")
+    trips.add_argument(
+        "--max-trips",
+        type=positive_int,
+        metavar="T",
+        help="trips a vehicle may make, reloading at the depot between them",
+    )
+    trips.add_argument(
+        "--reload-time", type=nonnegative_float, metavar="S", help="time to reload at the depot between trips"
+    )
+    trips.add_argument(
+        "--shift-end",
+        type=nonnegative_float,
+        metavar="S",
+        help="every return followed by another trip (and the last with --return-to-depot) by this time",
+    )
     add_uncertainty_arguments(parser)
 
 
@@ -131,4 +147,11 @@ def load_instance(args: argparse.Namespace) -> ProblemData:
         # Windows of a file without any are opened up to a horizon computed on the worst-case
         # travel times of the set the reader is given: read again with this one.
         data = read_instance(args.instance, "vrplib", **fleet, **extra, uncertainty=uset)
-    return data.replace(return_to_depot=True) if args.return_to_depot else data
+    changes: dict[str, Any] = {"return_to_depot": True} if args.return_to_depot else {}
+    for flag in ("max_trips", "reload_time", "shift_end"):
+        value = getattr(args, flag, None)
+        if value is not None:
+            changes[flag] = value
+    if "reload_time" in changes and changes.get("max_trips", data.max_trips) == 1:
+        raise InputError("--reload-time applies between trips: give --max-trips T with T >= 2")
+    return data.replace(**changes) if changes else data

@@ -10,7 +10,9 @@ An instance::
       ],
       "travel_time": [[0, 5], [5, 0]],        # optional if every node has x and y
       "speed": 1.0,                            # for travel times from coordinates
-      "fleet": {"vehicles": 2, "capacity": 3}, # or {"capacities": [3, 5]}
+      "fleet": {"vehicles": 2, "capacity": 3}, # or {"capacities": [3, 5]}; optional trips and starts:
+               # "max_trips": 3, "reload_time": 60 (or one per vehicle), "shift_end": 900,
+               # "starts": [{"time": 120, "at": 7, "onboard": [7]}, {"time": 0}]  (one per vehicle)
       "epsilon": 0,                            # scalar or matrix
       "budget": null,                          # Γ; null = box
       "return_to_depot": false,
@@ -19,14 +21,21 @@ An instance::
 
 A node may carry a ``priority`` (default 1), its weight in the latency term.
 
+A vehicle's start (``fleet.starts``, one per vehicle) gives its start ``time``, where it
+stands — the depot (default), the node of id ``at`` (its row of travel times and ε), or a free
+position with its own ``travel_time`` and optional ``epsilon`` rows (one entry per node, in
+node order) — and the ids of the customers whose parcels are ``onboard``.
+
 ``node ids`` are the labels used in solution files. A solution file is the JSON written by
 ``rccvrptw solve --output``; only its ``routes`` (customer ids, depot excluded) are needed to
-read it back.
+read it back, with ``route_vehicle`` (the vehicle of each route, whose routes are its trips in
+order) where the plan names them.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -35,10 +44,10 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from rccvrptw.errors import InputError, InstanceFormatError
-from rccvrptw.evaluate import Solution
+from rccvrptw.evaluate import Solution, assign_vehicles
 from rccvrptw.io.atomic import atomic_write_text
 from rccvrptw.objective import Objective
-from rccvrptw.problem import ProblemData
+from rccvrptw.problem import ProblemData, VehicleStart
 
 __all__ = [
     "InstanceModel",
@@ -70,14 +79,38 @@ class NodeModel(BaseModel):
         return self
 
 
+class StartModel(BaseModel):
+    """Where and when one vehicle starts: the depot, a node (``at``) or a free position (rows)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    time: float = Field(default=0.0, ge=0, allow_inf_nan=False)
+    at: int | None = None
+    travel_time: list[float] | None = None
+    epsilon: list[float] | None = None
+    onboard: list[int] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _one_position(self) -> StartModel:
+        if self.at is not None and self.travel_time is not None:
+            raise ValueError("give either 'at' (a node id) or 'travel_time' (a free position), not both")
+        if self.epsilon is not None and self.travel_time is None:
+            raise ValueError("'epsilon' is the deviation of a free position's legs: it needs 'travel_time'")
+        return self
+
+
 class FleetModel(BaseModel):
-    """The fleet: ``vehicles`` identical vehicles of ``capacity``, or explicit ``capacities``."""
+    """The fleet: ``vehicles`` identical vehicles of ``capacity``, or explicit ``capacities``; trips and starts."""
 
     model_config = ConfigDict(extra="forbid")
 
     vehicles: int | None = Field(default=None, ge=1)
     capacity: float | None = Field(default=None, gt=0)
     capacities: list[float] | None = None
+    max_trips: int = Field(default=1, ge=1)
+    reload_time: float | list[float] = 0.0
+    shift_end: float | list[float] | None = None
+    starts: list[StartModel] | None = None
 
     @model_validator(mode="after")
     def _either(self) -> FleetModel:
@@ -149,12 +182,29 @@ class InstanceModel(BaseModel):
             node_ids=np.array([n.id for n in nodes], dtype=np.int64),
             priority=[0.0] + [n.priority for n in nodes[1:]],
             objective=None if self.objective is None else self.objective.to_objective(),
+            max_trips=fleet.max_trips,
+            reload_time=fleet.reload_time,
+            shift_end=math.inf if fleet.shift_end is None else fleet.shift_end,
         )
         has_xy = all(n.x is not None and n.y is not None for n in nodes)
         coords = np.array([[n.x, n.y] for n in nodes], dtype=float) if has_xy else None
         if self.travel_time is not None:
-            return ProblemData(travel_time=np.asarray(self.travel_time, dtype=float), coordinates=coords, **common)
-        return ProblemData.from_coordinates(coords, speed=self.speed, **common)  # type: ignore[arg-type]
+            data = ProblemData(travel_time=np.asarray(self.travel_time, dtype=float), coordinates=coords, **common)
+        else:
+            data = ProblemData.from_coordinates(coords, speed=self.speed, **common)  # type: ignore[arg-type]
+        return data if fleet.starts is None else data.replace(starts=[_start(data, s) for s in fleet.starts])
+
+
+def _start(data: ProblemData, model: StartModel) -> VehicleStart:
+    """The :class:`VehicleStart` of a start in the file (node ids resolved against ``data``)."""
+    onboard = tuple(data.index_of(c) for c in model.onboard)
+    if model.at is not None and model.at != data.label(0):
+        i = data.index_of(model.at)
+        return VehicleStart(model.time, data.travel_time[i], data.deviation[i], onboard)
+    if model.travel_time is None:
+        return VehicleStart(model.time, onboard=onboard)
+    rows = [None if r is None else np.asarray(r, dtype=float) for r in (model.travel_time, model.epsilon)]
+    return VehicleStart(model.time, rows[0], rows[1], onboard)
 
 
 def _line_of(text: str, pos: int) -> int:
@@ -214,6 +264,7 @@ def dump_json(data: ProblemData) -> str:
         if np.all(caps == caps[0])
         else {"capacities": [float(c) for c in caps]}
     )
+    fleet.update(_dump_trips(data))
     eps = data.epsilon
     off = eps[~np.eye(eps.shape[0], dtype=bool)]
     epsilon: Any = float(off[0]) if off.size and np.all(off == off[0]) else eps.tolist()
@@ -229,6 +280,33 @@ def dump_json(data: ProblemData) -> str:
     if not data.objective.is_latency:
         doc["objective"] = data.objective.to_dict()
     return json.dumps(doc, indent=1)
+
+
+def _dump_trips(data: ProblemData) -> dict[str, Any]:
+    """The fleet's trips, reloads, shifts and starts, where they differ from the defaults."""
+    out: dict[str, Any] = {}
+
+    def scalar_or_list(values: np.ndarray) -> float | list[float]:
+        return float(values[0]) if np.all(values == values[0]) else [float(v) for v in values]
+
+    if data.max_trips != 1:
+        out["max_trips"] = data.max_trips
+    if np.any(data.reload_time != 0):
+        out["reload_time"] = scalar_or_list(data.reload_time)
+    if np.any(np.isfinite(data.shift_end)):
+        if not np.all(np.isfinite(data.shift_end)):
+            raise InputError("dump_json: a shift end is infinite for some vehicles only; JSON has no infinity")
+        out["shift_end"] = scalar_or_list(data.shift_end)
+    if not all(st.is_default for st in data.starts):
+        starts = []
+        for st in data.starts:
+            entry: dict[str, Any] = {"time": st.time, "onboard": [data.label(c) for c in st.onboard]}
+            if st.travel_time is not None:
+                entry["travel_time"] = st.travel_time.tolist()
+                entry["epsilon"] = None if st.deviation is None else st.deviation.tolist()
+            starts.append(entry)
+        out["starts"] = starts
+    return out
 
 
 def write_json(data: ProblemData, path: str | os.PathLike[str]) -> Path:
@@ -251,6 +329,20 @@ def parse_solution_json(text: str, data: ProblemData, *, source: str = "<text>")
                 problems.append((None, f"route {k}: contains the depot {c}; list customers only"))
             elif c not in set(data.node_ids.tolist()):  # type: ignore[union-attr]
                 problems.append((None, f"route {k}: customer {c} is not in instance {data.name!r}"))
+    owners = raw.get("route_vehicle") if isinstance(raw, dict) else None
+    if owners is not None and (
+        not isinstance(owners, list)
+        or len(owners) != len(routes)
+        or not all(isinstance(v, int) and not isinstance(v, bool) for v in owners)
+    ):
+        problems.append((None, "'route_vehicle' must be a list of vehicle indices, one per route"))
     if problems:
         raise InstanceFormatError(source, problems)
-    return Solution.from_labels(data, routes)
+    plain = Solution.from_labels(data, routes)
+    if owners is None or (data.interchangeable and owners == _default_owners(data, plain)):
+        return plain  # the evaluator's own matching: the plan needs no vehicles
+    return Solution.from_labels(data, routes, owners)
+
+
+def _default_owners(data: ProblemData, plan: Solution) -> list[int]:
+    return assign_vehicles(data, [float(data.demand[list(r)].sum()) for r in plan.routes])

@@ -95,5 +95,11 @@ def write_solution(
     routes = doc.get("routes")
     if not isinstance(routes, list) or not routes:
         raise InputError(f"{path}: the result has no routes to write as a VRPLIB solution")
+    owners = doc.get("route_vehicle") or []
+    if len(set(owners)) < len(owners):
+        raise InputError(
+            f"{path}: a VRPLIB solution lists routes, not which vehicle drives them, and this plan has vehicles "
+            "with several trips; write it as JSON"
+        )
     cost = doc.get("objective")
     return atomic_write_text(path, dump_solution_vrplib(routes, None if cost is None else float(cost)))

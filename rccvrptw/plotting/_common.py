@@ -10,14 +10,14 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from rccvrptw.errors import InputError
-from rccvrptw.evaluate import Evaluation, Solution, evaluate
+from rccvrptw.evaluate import Evaluation, RouteSchedule, Solution, evaluate
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 
 if TYPE_CHECKING:
     from matplotlib.typing import ColorType
 
-__all__ = ["PlanLike", "evaluation_of", "new_axes", "route_colours"]
+__all__ = ["PlanLike", "evaluation_of", "new_axes", "route_colours", "route_name"]
 
 #: What the plan figures accept: a :class:`~rccvrptw.Solution`, a :class:`~rccvrptw.Result`
 #: or routes of internal customer indices ``1..n``.
@@ -40,6 +40,13 @@ def route_colours(count: int) -> list[ColorType]:
     """One colour per route, the same in every figure of a plan."""
     cmap = matplotlib.colormaps["tab10" if count <= 10 else "tab20"]
     return [cmap(k % cmap.N) for k in range(count)]
+
+
+def route_name(data: ProblemData, k: int, route: RouteSchedule) -> str:
+    """``"route k"``, or ``"vehicle v, trip t"`` when vehicles make several trips or start mid-shift."""
+    if data.is_single_wave or route.vehicle < 0:
+        return f"route {k}"
+    return f"vehicle {route.vehicle}, trip {route.trip}"
 
 
 def evaluation_of(data: ProblemData, solution: PlanLike | Any) -> Evaluation:

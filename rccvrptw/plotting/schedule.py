@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.axes import Axes
 
-from rccvrptw.plotting._common import PlanLike, evaluation_of, new_axes, route_colours
+from rccvrptw.plotting._common import PlanLike, evaluation_of, new_axes, route_colours, route_name
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import TOLERANCE
 
@@ -74,7 +74,11 @@ def plot_schedule(data: ProblemData, solution: PlanLike, ax: Axes | None = None)
         y = np.arange(row, row + len(stops), dtype=np.float64)
         row += len(stops) + 1  # a blank row between routes
         ready, due = data.ready[stops], data.due[stops]
-        window = f"route {k} windows" if len(ev.routes) <= _LEGEND_ROUTES else once("time windows (colour: route)")
+        window = (
+            f"{route_name(data, k, route)} windows"
+            if len(ev.routes) <= _LEGEND_ROUTES
+            else once("time windows (colour: route)")
+        )
         ax.barh(y, due - ready, left=ready, height=0.6, color=colour, alpha=0.35, label=window)
         waits = route.waiting > TOLERANCE
         if waits.any():

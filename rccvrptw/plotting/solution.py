@@ -7,7 +7,8 @@ from matplotlib.axes import Axes
 from numpy.typing import ArrayLike, NDArray
 
 from rccvrptw.errors import InputError
-from rccvrptw.plotting._common import PlanLike, evaluation_of, new_axes, route_colours
+from rccvrptw.evaluate import Evaluation
+from rccvrptw.plotting._common import PlanLike, evaluation_of, new_axes, route_colours, route_name
 from rccvrptw.problem import ProblemData
 
 __all__ = ["plot_solution", "travel_time_embedding"]
@@ -117,22 +118,27 @@ def plot_solution(data: ProblemData, solution: PlanLike, ax: Axes | None = None)
         )
     for k, (route, colour) in enumerate(zip(ev.routes, route_colours(len(ev.routes)))):
         stops = list(route.customers)
-        path = [0, *stops, 0] if data.return_to_depot else [0, *stops]
+        returns = data.return_to_depot or route.trip < _trips_of(ev, route.vehicle) - 1
+        # a first trip from a free position (no coordinates) starts at its first customer
+        free = route.trip == 0 and route.vehicle >= 0 and not data.starts[route.vehicle].at_depot
+        path = ([] if free else [0]) + stops + ([0] if returns else [])
         ax.plot(
             points[path, 0],
             points[path, 1],
             color=colour,
             lw=1.6,
-            label=f"route {k}: {_customers(len(stops))}, latency {route.latency:.6g}",
+            ls="-" if route.trip == 0 else "--",
+            label=f"{route_name(data, k, route)}: {_customers(len(stops))}, latency {route.latency:.6g}",
             zorder=2,
         )
-        ax.annotate(
-            "",
-            xy=tuple(points[stops[0]]),
-            xytext=tuple(points[0]),
-            arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.6, "shrinkA": 6, "shrinkB": 6},
-            zorder=2,
-        )
+        if not free:
+            ax.annotate(
+                "",
+                xy=tuple(points[stops[0]]),
+                xytext=tuple(points[0]),
+                arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.6, "shrinkA": 6, "shrinkB": 6},
+                zorder=2,
+            )
         ax.scatter(
             points[stops, 0], points[stops, 1], s=sizes[stops], color=colour, edgecolors="white", lw=0.5, zorder=3
         )
@@ -161,8 +167,13 @@ def plot_solution(data: ProblemData, solution: PlanLike, ax: Axes | None = None)
     )
     handles, labels = ax.get_legend_handles_labels()
     if len(ev.routes) > _LEGEND_ROUTES:  # too many to name: the legend keeps depot and unvisited
-        kept = [(h, lab) for h, lab in zip(handles, labels) if not lab.startswith("route ")]
+        kept = [(h, lab) for h, lab in zip(handles, labels) if not lab.startswith(("route ", "vehicle "))]
         handles, labels = [h for h, _ in kept], [lab for _, lab in kept]
     ax.legend(handles, labels, fontsize="x-small", ncol=1 if len(handles) <= 8 else 2, loc="best")
     ax.grid(True, alpha=0.2)
     return ax
+
+
+def _trips_of(ev: Evaluation, vehicle: int) -> int:
+    """How many trips ``vehicle`` makes in the plan."""
+    return sum(1 for r in ev.routes if r.vehicle == vehicle)
