@@ -167,14 +167,21 @@ class Result:
         ]
         ev = self.evaluation
         if ev is not None:
+            used = len({r.vehicle for r in ev.routes})
+            count = (
+                f"{len(ev.routes)} used of {self.data.num_vehicles}"
+                if self.data.is_single_wave
+                else f"{len(ev.routes)} trips by {used} of {self.data.num_vehicles} vehicles"
+            )
             lines.append(
-                f"routes     {len(ev.routes)} used of {self.data.num_vehicles}, "
+                f"routes     {count}, "
                 f"idle time {ev.idle_time:.2f} (worst case; nominal {ev.nominal_idle_time:.2f}), "
                 f"nominal latency {ev.nominal_total_latency:.4f}"
             )
             for k, r in enumerate(ev.routes):
+                trip = "" if self.data.is_single_wave else f", trip {r.trip}"
                 lines.append(
-                    f"  route {k} (vehicle {r.vehicle}, load {r.load:g}/{r.capacity:g}, "
+                    f"  route {k} (vehicle {r.vehicle}{trip}, load {r.load:g}/{r.capacity:g}, "
                     f"latency {r.latency:.2f}, idle {r.idle_time:.2f}"
                     + (f", departs at {r.departure:g}" if r.departure else "")
                     + ")"
