@@ -10,8 +10,15 @@ and the two field trials. ``robot_stack`` imports ``rccvrptw``, never the revers
 
 from robot_stack.calibration import calibrate_site, drive_every_edge
 from robot_stack.errors import MapError, RobotStackError, SimulationError, UnloaderError
-from robot_stack.map import Path, SiteMap, load_site_map
-from robot_stack.mission import Mission, Waypoint, build_missions, mission_to_ros_yaml, missions_to_json
+from robot_stack.map import Path, SiteMap, load_site_map, load_site_model
+from robot_stack.mission import (
+    Mission,
+    Waypoint,
+    build_missions,
+    mission_from_ros_yaml,
+    mission_to_ros_yaml,
+    missions_to_json,
+)
 from robot_stack.pedestrians import (
     SCENARIOS,
     ConstantVelocityPredictor,
@@ -78,6 +85,8 @@ __all__ = [
     "execute_missions",
     "fit_plane_ransac",
     "load_site_map",
+    "load_site_model",
+    "mission_from_ros_yaml",
     "mission_to_ros_yaml",
     "missions_to_json",
     "run_field_trial",

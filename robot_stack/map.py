@@ -7,7 +7,8 @@ intervals, measured from the edge's ``u`` end, giving the standard deviation of 
 height about its plane. The vibration monitoring module senses that field through synthetic
 LiDAR scans; the vibration model shakes the robot with it.
 
-The bundled site (:func:`load_site_map`) resembles the seed's field site: a paved L-shaped
+Site files are JSON validated by the schema of :mod:`robot_stack.site_model`. The bundled
+site (:func:`load_site_map`) resembles the seed's field site: a paved L-shaped
 parking lot of 10,000 m² with the depot and five delivery nodes 5 m inside its six corners, a
 gravel patch on one lane, and a 50 m sandy, uneven test strip south of the lot.
 """
@@ -18,7 +19,7 @@ import bisect
 import itertools
 import json
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path as FilePath
@@ -35,8 +36,9 @@ except ModuleNotFoundError as exc:  # the ``robot`` extra
 from numpy.typing import NDArray
 
 from robot_stack.errors import MapError
+from robot_stack.site_model import SiteModel, parse_site
 
-__all__ = ["BUNDLED_SITE", "Path", "SiteMap", "load_site", "load_site_map", "read_site_file"]
+__all__ = ["BUNDLED_SITE", "Path", "SiteMap", "load_site", "load_site_map", "load_site_model", "read_site_file"]
 
 FloatArray = NDArray[np.float64]
 
@@ -330,47 +332,28 @@ class SiteMap:
         return f"SiteMap({self.name!r}, {self.graph.number_of_nodes()} nodes, {self.graph.number_of_edges()} edges)"
 
 
-def _site_from_dict(obj: dict[str, Any], source: str) -> SiteMap:
-    try:
-        surfaces = {str(k): float(v) for k, v in obj.get("surfaces", {}).items()}
-        graph = nx.Graph()
-        for node in obj["nodes"]:
-            attrs = {"x": float(node["x"]), "y": float(node["y"]), "kind": str(node.get("kind", "waypoint"))}
-            if "label" in node:
-                attrs["label"] = int(node["label"])
-            graph.add_node(str(node["name"]), **attrs)
-        for edge in obj["edges"]:
-            u, v = str(edge["u"]), str(edge["v"])
-            for end in (u, v):
-                if end not in graph:
-                    raise MapError(f"{source}: edge {u!r}-{v!r} names unknown node {end!r}")
-            surface = str(edge.get("surface", "paved"))
-            if surface not in surfaces:
-                raise MapError(f"{source}: edge {u!r}-{v!r} has unknown surface {surface!r}; define it in 'surfaces'")
-            length = math.dist(SiteMap._xy(graph, u), SiteMap._xy(graph, v))
-            field = _roughness_field(length, surfaces[surface], edge.get("patches", []), surfaces, f"{source}: {u}-{v}")
-            graph.add_edge(u, v, surface=surface, roughness=field, origin=u)
-        return SiteMap(
-            graph,
-            name=str(obj.get("name", "site")),
-            boundary=obj.get("boundary"),
-            grade=tuple(obj.get("grade", (0.0, 0.0))),  # type: ignore[arg-type]
-        )
-    except (KeyError, TypeError, ValueError) as exc:
-        raise MapError(f"{source}: malformed site description ({type(exc).__name__}: {exc})") from exc
+def _site_from_model(model: SiteModel) -> SiteMap:
+    """The :class:`SiteMap` of a validated site description."""
+    surfaces = model.surfaces
+    graph = nx.Graph()
+    for node in model.nodes:
+        attrs: dict[str, Any] = {"x": node.x, "y": node.y, "kind": node.kind}
+        if node.label is not None:
+            attrs["label"] = node.label
+        graph.add_node(node.name, **attrs)
+    for edge in model.edges:
+        length = math.dist(SiteMap._xy(graph, edge.u), SiteMap._xy(graph, edge.v))
+        field = _roughness_field(length, surfaces[edge.surface], edge.patches, surfaces)
+        graph.add_edge(edge.u, edge.v, surface=edge.surface, roughness=field, origin=edge.u)
+    return SiteMap(graph, name=model.name, boundary=model.boundary, grade=model.grade)
 
 
 def _roughness_field(
-    length: float, base: float, patches: Iterable[Sequence[Any]], surfaces: dict[str, float], where: str
+    length: float, base: float, patches: Iterable[tuple[float, float, str]], surfaces: Mapping[str, float]
 ) -> list[tuple[float, float, float]]:
-    """Split ``[0, length]`` into intervals of the base surface and the given patches."""
+    """Split ``[0, length]`` into intervals of the base surface and the given patches (validated to lie on the edge)."""
     cuts = [(0.0, length, base)]
-    for patch in patches:
-        a, b, name = float(patch[0]), float(patch[1]), str(patch[2])
-        if not 0 <= a < b <= length:
-            raise MapError(f"{where}: patch [{a:g}, {b:g}] must lie within the edge (length {length:.2f} m)")
-        if name not in surfaces:
-            raise MapError(f"{where}: patch surface {name!r} is not defined in 'surfaces'")
+    for a, b, name in patches:
         out = []
         for s0, s1, sg in cuts:
             if s1 <= a or s0 >= b:
@@ -385,30 +368,51 @@ def _roughness_field(
     return cuts
 
 
-def read_site_file(path: str | FilePath) -> dict[str, Any]:
-    """The raw JSON description of a site (the bundled one when ``path`` is ``None``)."""
+def _decode(text: str, source: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise MapError(f"{source}, line {exc.lineno}: invalid JSON ({exc.msg})") from exc
+
+
+def _read(path: str | FilePath | None) -> tuple[Any, str]:
+    """The decoded JSON of a site file (the bundled one when ``path`` is ``None``) and its name for messages."""
+    if path is None:
+        text = resources.files("robot_stack").joinpath("data", BUNDLED_SITE).read_text(encoding="utf-8")
+        return _decode(text, BUNDLED_SITE), BUNDLED_SITE
     try:
         text = FilePath(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise MapError(f"{path}: no such site file") from None
-    try:
-        obj = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise MapError(f"{path}, line {exc.lineno}: invalid JSON ({exc.msg})") from exc
-    if not isinstance(obj, dict):
-        raise MapError(f"{path}: expected a JSON object with nodes and edges")
-    return obj
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(f"{path}: cannot read the site file ({exc})") from None
+    return _decode(text, str(path)), str(path)
 
 
-def _bundled_site() -> dict[str, Any]:
-    text = resources.files("robot_stack").joinpath("data", BUNDLED_SITE).read_text(encoding="utf-8")
-    obj: dict[str, Any] = json.loads(text)
-    return obj
+def load_site_model(path: str | FilePath | None = None) -> SiteModel:
+    """The validated description of a site file (default: the bundled parking lot).
+
+    Raises
+    ------
+    MapError
+        When the file is missing, is not JSON, or does not follow the schema of
+        :mod:`robot_stack.site_model`; the message names the file and the field path.
+    """
+    obj, source = _read(path)
+    return parse_site(obj, source)
+
+
+def read_site_file(path: str | FilePath) -> dict[str, Any]:
+    """The raw JSON description of a site file, validated (see :func:`load_site_model`)."""
+    return load_site(path)
 
 
 def load_site(path: str | FilePath | None = None) -> dict[str, Any]:
-    """The raw site description: the bundled parking lot by default."""
-    return _bundled_site() if path is None else read_site_file(path)
+    """The raw, validated site description: the bundled parking lot by default."""
+    obj, source = _read(path)
+    parse_site(obj, source)
+    raw: dict[str, Any] = obj
+    return raw
 
 
 def load_site_map(path: str | FilePath | None = None) -> SiteMap:
@@ -419,12 +423,12 @@ def load_site_map(path: str | FilePath | None = None) -> SiteMap:
     path
         JSON file with ``nodes`` (name, x, y, kind, label), ``edges`` (u, v, surface,
         optional ``patches`` ``[start_m, end_m, surface]``), ``surfaces`` (name → height
-        standard deviation in m), optional ``boundary`` and ``grade``.
+        standard deviation in m), optional ``name``, ``description``, ``boundary``, ``grade``,
+        ``field_trial`` and ``vmm_trial`` (the schema: :mod:`robot_stack.site_model`).
 
     Raises
     ------
     MapError
-        When the file is missing or malformed; the message names the file and the item.
+        When the file is missing or malformed; the message names the file and the field path.
     """
-    source = BUNDLED_SITE if path is None else str(path)
-    return _site_from_dict(load_site(path), source)
+    return _site_from_model(load_site_model(path))

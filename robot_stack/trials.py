@@ -24,7 +24,7 @@ from rccvrptw import ProblemData, Result, solve
 from rccvrptw.calibration import Calibration
 from robot_stack.calibration import calibrate_site
 from robot_stack.errors import RobotStackError
-from robot_stack.map import Path, SiteMap, load_site, load_site_map
+from robot_stack.map import BUNDLED_SITE, Path, SiteMap, load_site, load_site_map, load_site_model
 from robot_stack.mission import Mission, build_missions
 from robot_stack.simulator import (
     STREAM_VMM_TRIAL,
@@ -63,28 +63,24 @@ class FieldTrialSpec:
 
 
 def load_field_trial_spec(path: str | FilePath | None = None) -> FieldTrialSpec:
-    """The ``field_trial`` section of a site file (default: the bundled parking lot)."""
-    obj = load_site(path)
-    source = "bundled site" if path is None else str(path)
-    try:
-        spec = obj["field_trial"]
-        customers = tuple(str(c) for c in spec["customers"])
-        parcels = {str(p["customer"]): (float(p["length_mm"]), float(p["mass_kg"])) for p in spec["parcels"]}
-        windows = {
-            str(name): {str(c): (float(w[0]), float(w[1])) for c, w in ws.items()}
-            for name, ws in spec["windows"].items()
-        }
-        depot = str(spec["depot"])
-    except (KeyError, TypeError, ValueError, IndexError) as exc:
-        raise RobotStackError(f"{source}: malformed 'field_trial' section ({type(exc).__name__}: {exc})") from exc
-    for c in customers:
-        if c not in parcels:
-            raise RobotStackError(f"{source}: field_trial lists customer {c!r} without a parcel")
-    for name, ws in windows.items():
-        missing = [c for c in customers if c not in ws]
-        if missing:
-            raise RobotStackError(f"{source}: window set {name!r} has no window for {missing}")
-    return FieldTrialSpec(depot=depot, customers=customers, parcels=parcels, windows=windows)
+    """The ``field_trial`` section of a site file (default: the bundled parking lot).
+
+    Raises
+    ------
+    RobotStackError
+        When the file has no ``field_trial`` section, or a :class:`~robot_stack.errors.MapError`
+        naming the field path when the file is malformed (see :mod:`robot_stack.site_model`).
+    """
+    trial = load_site_model(path).field_trial
+    if trial is None:
+        source = BUNDLED_SITE if path is None else str(path)
+        raise RobotStackError(f"{source}: no 'field_trial' section (depot, customers, parcels, windows)")
+    return FieldTrialSpec(
+        depot=trial.depot,
+        customers=tuple(trial.customers),
+        parcels={p.customer: (p.length_mm, p.mass_kg) for p in trial.parcels},
+        windows={name: dict(ws) for name, ws in trial.windows.items()},
+    )
 
 
 def build_problem(
