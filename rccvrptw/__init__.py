@@ -12,7 +12,7 @@ from rccvrptw.io import read_instance, read_solution, write_json, write_solution
 from rccvrptw.methods import Method, method_names, register_method
 from rccvrptw.objective import Objective
 from rccvrptw.pareto import Front, FrontPoint, pareto
-from rccvrptw.problem import ProblemData
+from rccvrptw.problem import ProblemData, VehicleStart
 from rccvrptw.result import Result
 from rccvrptw.schedule import Prefix, Tables, infeasibility_reasons, tables
 from rccvrptw.simulate import SimulationResult, simulate
@@ -34,6 +34,7 @@ __all__ = [
     "Objective",
     "Prefix",
     "ProblemData",
+    "VehicleStart",
     "Result",
     "RouteSchedule",
     "SimulationResult",
