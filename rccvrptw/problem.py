@@ -564,7 +564,9 @@ class ProblemData:
                 f"replace: unknown field(s) {sorted(unknown)}; known: {sorted([*fields, 'epsilon', 'budget'])}"
             )
         fields.update(changes)
-        if vehicles is not None:
+        cap = changes.get("capacity")
+        resized = cap is not None and np.ndim(cap) > 0 and len(np.atleast_1d(cap)) != self.num_vehicles
+        if vehicles is not None or resized:
             _resize_per_vehicle(fields, changes)
         if vehicles is not None and np.ndim(fields["capacity"]) != 0:
             caps = np.asarray(fields["capacity"], dtype=np.float64)
