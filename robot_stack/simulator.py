@@ -14,12 +14,14 @@ so a run is a deterministic function of its seed and does not depend on the orde
 
 from __future__ import annotations
 
+import heapq
 import itertools
 import logging
 import math
+from collections import deque
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
 
 import numpy as np
 import pandas as pd
@@ -36,6 +38,7 @@ from robot_stack.pedestrians import (
     PedestrianClassifier,
     PedestrianModule,
     PedestrianScenario,
+    ScriptedWalker,
     Walker,
     most_urgent,
 )
@@ -44,10 +47,16 @@ from robot_stack.vehicle import VehicleParams, VehicleState, pure_pursuit, step
 from robot_stack.vmm import VibrationModel, VibrationMonitor, VMMParams, synthetic_scans
 
 __all__ = [
+    "REPLAN_COLUMNS",
+    "Controller",
+    "Disturbances",
     "DriveLog",
     "Execution",
+    "Replan",
+    "RobotState",
     "ScenarioResult",
     "SimulationConfig",
+    "TravelTimes",
     "crossing_walkers",
     "drive",
     "drive_rng",
@@ -59,13 +68,60 @@ log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
-#: Stream numbers of the seeded generators (calibration drives, plan execution, scenarios).
+#: Stream numbers of the seeded generators (calibration drives, plan execution, scenarios,
+#: the VMM trial, disturbances of execution legs, order arrivals).
 STREAM_CALIBRATION, STREAM_EXECUTION, STREAM_SCENARIO, STREAM_VMM_TRIAL = 1, 2, 3, 4
+STREAM_DISTURBANCE, STREAM_ORDERS = 5, 6
 
 
 def drive_rng(seed: int, stream: int, *key: int) -> np.random.Generator:
     """The generator of one drive: a function of ``(seed, stream, *key)`` only."""
     return np.random.default_rng([int(seed), int(stream), *(int(k) for k in key)])
+
+
+@dataclass(frozen=True)
+class Disturbances:
+    """Disturbances heavier than the calibration saw, drawn independently for every execution leg.
+
+    Attributes
+    ----------
+    blocked_probability, blocked_s
+        With this probability a leg's sidewalk is blocked: the robot waits ``blocked_s`` at the
+        leg's start before its path clears (or it has found its way round).
+    crowd_probability, crowd_s
+        With this probability a crowd stands on the path halfway along the leg and leaves
+        about ``crowd_s`` after the robot reaches it; the pedestrian module stops the robot
+        meanwhile (a red pedestrian), so the stop is simulated, not added.
+    """
+
+    blocked_probability: float = 0.0
+    blocked_s: float = 0.0
+    crowd_probability: float = 0.0
+    crowd_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("blocked_probability", "crowd_probability"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+                raise RobotStackError(f"Disturbances.{name}: must be a probability in [0, 1], got {value!r}")
+        for name in ("blocked_s", "crowd_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise RobotStackError(f"Disturbances.{name}: must be a non-negative number of seconds, got {value!r}")
+
+    @property
+    def any(self) -> bool:
+        """Whether any disturbance can happen."""
+        return (self.blocked_probability > 0 and self.blocked_s > 0) or (
+            self.crowd_probability > 0 and self.crowd_s > 0
+        )
+
+    def draw(self, rng: np.random.Generator) -> tuple[float, float]:
+        """``(blocked wait, crowd stop)`` of one leg, s (0 when it does not happen)."""
+        u = rng.random(2)
+        blocked = self.blocked_s if u[0] < self.blocked_probability else 0.0
+        crowd = self.crowd_s if u[1] < self.crowd_probability else 0.0
+        return blocked, crowd
 
 
 @dataclass(frozen=True)
@@ -93,6 +149,8 @@ class SimulationConfig:
         A drive fails when it takes longer than this many times its length at the cap, plus a minute.
     vehicle, vmm_params, vibration, classifier, conveyor
         Component parameters.
+    disturbances
+        Disturbances of execution legs beyond what calibration saw (default none).
     """
 
     dt: float = 0.1
@@ -108,6 +166,7 @@ class SimulationConfig:
     vibration: VibrationModel = field(default_factory=VibrationModel)
     classifier: PedestrianClassifier = field(default_factory=PedestrianClassifier)
     conveyor: ConveyorParams = field(default_factory=ConveyorParams)
+    disturbances: Disturbances = field(default_factory=Disturbances)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.dt) and 0 < self.dt <= 0.5):
@@ -390,6 +449,12 @@ class Execution:
         vocalizer, pedestrian stops.
     labels
         Pedestrian labels at every observation (t, robot, leg, walker, label, clearance, x, y).
+    trips
+        One row per trip driven: robot, trip, customers served, departure (actual),
+        planned_departure, return (arrival back at the depot).
+    replans
+        One row per re-plan (:data:`REPLAN_COLUMNS`): when, why, the solver's status, the
+        customers planned, orders accepted and rejected, solve time, promised latency.
     """
 
     stops: pd.DataFrame
@@ -397,6 +462,8 @@ class Execution:
     trace: pd.DataFrame
     events: pd.DataFrame
     labels: pd.DataFrame
+    trips: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=list(_TRIP_COLUMNS)))
+    replans: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=list(REPLAN_COLUMNS)))
 
     @property
     def idle_time(self) -> float:
@@ -424,6 +491,108 @@ class Execution:
         return float(np.sqrt(np.mean(vib**2))) if vib.size else 0.0
 
 
+@dataclass(frozen=True, eq=False)
+class TravelTimes:
+    """The planner's calibrated travel times between map nodes: nominal and ``ε`` per arc.
+
+    The closed loop compares every leg with these, and a re-plan takes the rows of the node a
+    robot stands at from them.
+    """
+
+    nodes: tuple[str, ...]
+    nominal: FloatArray
+    epsilon: FloatArray
+
+    @classmethod
+    def of_instance(cls, site: SiteMap, data: ProblemData) -> TravelTimes:
+        """The instance's matrices, its node labels read as the map's planner labels."""
+        assert data.node_ids is not None
+        nodes = tuple(site.node_of_label(int(label)) for label in data.node_ids)
+        return cls(nodes, np.asarray(data.travel_time), np.asarray(data.epsilon))
+
+    def _index(self, node: str) -> int:
+        try:
+            return self.nodes.index(node)
+        except ValueError:
+            raise SimulationError(f"travel times: node {node!r} was not calibrated ({', '.join(self.nodes)})") from None
+
+    def arc(self, origin: str, destination: str) -> tuple[float, float]:
+        """``(nominal, ε)`` of the drive from ``origin`` to ``destination`` (0 for the same node)."""
+        if origin == destination:
+            return 0.0, 0.0
+        i, j = self._index(origin), self._index(destination)
+        return float(self.nominal[i, j]), float(self.epsilon[i, j])
+
+    def rows(self, origin: str, destinations: Sequence[str]) -> tuple[FloatArray, FloatArray]:
+        """Nominal and ``ε`` rows from ``origin`` to every node of ``destinations``."""
+        arcs = [self.arc(origin, d) for d in destinations]
+        return np.array([a for a, _ in arcs]), np.array([e for _, e in arcs])
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """What a re-plan knows about one robot (times are the planner's worst-case estimates).
+
+    Attributes
+    ----------
+    robot
+        Vehicle index.
+    node
+        The map node the robot stands at, or is driving to (a committed stop).
+    time
+        When the robot is free there: after serving the customer of that node, or after
+        reloading at the depot (worst case on the calibrated ``d̄ + ε``, never before now).
+    at_depot
+        Whether that node is the depot.
+    onboard
+        Parcels still on the conveyor after that stop, front first (empty at the depot, where
+        the conveyor is packed again for the next trip).
+    trips
+        The trips left in its current mission after that stop (customer labels).
+    """
+
+    robot: int
+    node: str
+    time: float
+    at_depot: bool
+    onboard: tuple[int, ...]
+    trips: tuple[tuple[int, ...], ...]
+
+
+@dataclass(frozen=True)
+class Replan:
+    """A controller's answer to a re-plan: new missions and the promises that come with them.
+
+    Attributes
+    ----------
+    missions
+        The new mission of every robot that has work (a robot without one goes home and stops).
+    promised
+        The new promised (worst-case) and nominal service start of every planned customer.
+    """
+
+    missions: Mapping[int, Mission]
+    promised: Mapping[int, tuple[float, float]]
+
+
+class Controller(Protocol):
+    """What :func:`execute_missions` asks when it re-plans (see :mod:`robot_stack.replan`)."""
+
+    def releases(self) -> Sequence[tuple[float, int]]:
+        """``(time, customer)`` of every order released during execution, in time order."""
+        ...
+
+    def trigger(self, leg: Mapping[str, Any]) -> str | None:
+        """Why the observed leg (an :attr:`Execution.legs` row) calls for a re-plan, or ``None``."""
+        ...
+
+    def replan(
+        self, now: float, cause: str, robots: Sequence[RobotState], done: frozenset[int], log: list[dict[str, Any]]
+    ) -> Replan | None:
+        """New missions from the robots' states (``done``: customers served or being served)."""
+        ...
+
+
 def execute_missions(
     site: SiteMap,
     data: ProblemData,
@@ -433,35 +602,48 @@ def execute_missions(
     *,
     seed: int = 0,
     config: SimulationConfig | None = None,
+    travel: TravelTimes | None = None,
+    controller: Controller | None = None,
 ) -> Execution:
     """Execute a plan's missions in closed loop and log what really happened.
+
+    The robots' legs are simulated as events in global time order: a robot's next leg starts
+    when it is done at its stop, and every arrival is an event, so a re-plan (asked of the
+    ``controller``) sees every robot as it is at that moment. At the depot between two trips
+    the robot reloads (``data.reload_time`` of its vehicle) and leaves no earlier than the
+    trip's planned departure (:attr:`~robot_stack.mission.Mission.departures`).
 
     Parameters
     ----------
     site
         The map.
     data
-        The instance the plan was made for (windows, nominal travel times, ε).
+        An instance holding every customer the missions may serve (windows, service and
+        reload times); for the default ``travel``, its labels are the map's planner labels.
     solution
-        The plan (its evaluation gives the promised service starts).
+        The plan (its evaluation on ``data`` gives the promised service starts).
     missions
         :func:`~robot_stack.mission.build_missions` of the plan, one per robot.
     parcels
-        The parcel of every customer (by planner label); loaded in delivery order.
+        The parcel of every customer (by planner label); loaded per trip, in delivery order.
     seed
         Seed of the execution's random streams.
     config
-        Simulation settings.
+        Simulation settings (including heavier-than-calibrated disturbances).
+    travel
+        Calibrated nominal times and ``ε`` between map nodes (default: ``data``'s).
+    controller
+        Live re-planning (default none: the plan is executed as it is).
 
     Returns
     -------
     Execution
-        Stops, legs, trace, events and pedestrian labels.
+        Stops, legs, trace, events, pedestrian labels and re-plans.
 
     Raises
     ------
     UnloaderError
-        When a robot's parcels do not fit on the conveyor.
+        When a trip's parcels do not fit on the conveyor.
     """
     cfg = config or SimulationConfig()
     plan = evaluate(data, solution)
@@ -469,9 +651,9 @@ def execute_missions(
     for route in plan.routes:
         for pos, c in enumerate(route.customers):
             promised[data.label(c)] = (float(route.service_start[pos]), float(route.nominal_service_start[pos]))
-    out = _ExecutionLog()
-    for mission in missions:
-        _execute_mission(site, data, mission, parcels, promised, seed, cfg, out)
+    loop = _Loop(site, data, travel or TravelTimes.of_instance(site, data), parcels, seed, cfg, controller, promised)
+    loop.run(missions)
+    out = loop.out
     event_frame = pd.DataFrame(out.events, columns=["t", "robot", "kind", "detail"]).sort_values(
         ["robot", "t"], kind="stable"
     )
@@ -483,7 +665,25 @@ def execute_missions(
         ),
         events=event_frame.reset_index(drop=True),
         labels=pd.DataFrame(out.labels, columns=["t", "robot", "leg", "walker", "label", "clearance", "x", "y"]),
+        trips=pd.DataFrame(out.trips, columns=list(_TRIP_COLUMNS)),
+        replans=pd.DataFrame(out.replans, columns=list(REPLAN_COLUMNS)),
     )
+
+
+_TRIP_COLUMNS = ("robot", "trip", "customers", "departure", "planned_departure", "return")
+
+#: Columns of :attr:`Execution.replans`.
+REPLAN_COLUMNS = (
+    "t",
+    "cause",
+    "robot",
+    "status",
+    "customers",
+    "accepted",
+    "rejected",
+    "solve_s",
+    "promised_latency",
+)
 
 
 @dataclass
@@ -495,125 +695,396 @@ class _ExecutionLog:
     traces: list[pd.DataFrame] = field(default_factory=list)
     events: list[dict[str, Any]] = field(default_factory=list)
     labels: list[dict[str, Any]] = field(default_factory=list)
+    trips: list[dict[str, Any]] = field(default_factory=list)
+    replans: list[dict[str, Any]] = field(default_factory=list)
 
 
-def _execute_mission(
-    site: SiteMap,
-    data: ProblemData,
-    mission: Mission,
-    parcels: Mapping[int, Parcel],
-    promised: Mapping[int, tuple[float, float]],
-    seed: int,
-    cfg: SimulationConfig,
-    out: _ExecutionLog,
-) -> None:
-    """Drive one robot's legs in turn, serving its customers; append what happened to ``out``."""
-    robot = mission.robot
-    conveyor = Conveyor(cfg.conveyor)
-    missing = [c for c in mission.customers if c not in parcels]
-    if missing:
-        raise RobotStackError(f"robot {robot}: no parcel given for customer(s) {missing}")
-    conveyor.load([parcels[c] for c in mission.customers])
-    t = 0.0
+@dataclass
+class _Robot:
+    """The loop's view of one robot."""
+
+    robot: int
+    node: str
+    conveyor: Conveyor
+    legs: deque[Leg] = field(default_factory=deque)
+    departures: list[float] = field(default_factory=list)
+    trip: int = 0
     yaw: float | None = None
-    out.events.append({"t": 0.0, "robot": robot, "kind": "depart", "detail": f"{len(mission.customers)} parcels"})
-    for k, leg in enumerate(mission.legs()):
-        path = site.path(leg.nodes)
-        rng = drive_rng(seed, STREAM_EXECUTION, robot, k)
-        walkers = (
+    leg_count: int = 0
+    version: int = 0
+    moving: Leg | None = None
+    free_at: float = 0.0
+    arrived_at: float = 0.0
+    waiting_at_depot: bool = False
+    open_trip: dict[str, Any] | None = None
+    trip_served: list[int] = field(default_factory=list)
+    stops: int = 0
+    rng: np.random.Generator | None = None
+    last_trace: pd.DataFrame | None = None
+
+    def take(self, mission: Mission, depot: str) -> None:
+        """Follow ``mission`` from its start (a trip already under way when it starts away, loaded)."""
+        self.legs = deque(mission.legs())
+        self.departures = list(mission.departures)
+        underway = mission.start != depot and bool(self.legs) and self.legs[0].action == "unload"
+        self.trip = 1 if underway else 0
+
+
+class _Loop:
+    """The event loop of :func:`execute_missions` (arrivals and departures in time order)."""
+
+    def __init__(
+        self,
+        site: SiteMap,
+        data: ProblemData,
+        travel: TravelTimes,
+        parcels: Mapping[int, Parcel],
+        seed: int,
+        cfg: SimulationConfig,
+        controller: Controller | None,
+        promised: dict[int, tuple[float, float]],
+    ) -> None:
+        self.site, self.data, self.travel, self.parcels = site, data, travel, parcels
+        self.seed, self.cfg, self.controller, self.promised = seed, cfg, controller, promised
+        self.depot = travel.nodes[0]
+        self.out = _ExecutionLog()
+        self.robots: dict[int, _Robot] = {}
+        self.queue: list[tuple[float, int, str, int, int]] = []
+        self.counter = itertools.count()
+        self.done: set[int] = set()
+
+    # ------------------------------------------------------------------ the loop
+    def run(self, missions: Sequence[Mission]) -> None:
+        for v in range(self.data.num_vehicles):
+            self.robots[v] = _Robot(v, self.depot, Conveyor(self.cfg.conveyor))
+        for mission in missions:
+            if mission.robot not in self.robots:
+                self.robots[mission.robot] = _Robot(mission.robot, self.depot, Conveyor(self.cfg.conveyor))
+            missing = [c for c in mission.customers if c not in self.parcels]
+            if missing:
+                raise RobotStackError(f"robot {mission.robot}: no parcel given for customer(s) {missing}")
+            bot = self.robots[mission.robot]
+            bot.node = mission.start
+            bot.take(mission, self.depot)
+            if mission.start == self.depot:
+                self._leave_depot(bot, 0.0)
+            else:
+                self._push(mission.departures[0] if mission.departures else 0.0, "go", bot)
+        releases = list(self.controller.releases()) if self.controller is not None else []
+        for t, customer in releases:
+            self._push(float(t), "release", None, customer)
+        while self.queue:
+            t, _, kind, robot, key = heapq.heappop(self.queue)
+            if kind == "release":
+                self._replan(t, "order", -1)
+                continue
+            bot = self.robots[robot]
+            if key != bot.version:
+                continue  # superseded by a re-plan
+            if kind == "go":
+                self._go(bot, t)
+            else:
+                self._arrive(bot, t)
+
+    def _push(self, t: float, kind: str, bot: _Robot | None, key: int | None = None) -> None:
+        robot = -1 if bot is None else bot.robot
+        version = (key or 0) if bot is None else bot.version
+        heapq.heappush(self.queue, (t, next(self.counter), kind, robot, version))
+
+    # ------------------------------------------------------------------ one robot's steps
+    def _trip_customers(self, bot: _Robot) -> list[int]:
+        out = []
+        for leg in bot.legs:
+            if leg.action != "unload":
+                break
+            assert leg.customer is not None
+            out.append(leg.customer)
+        return out
+
+    def _leave_depot(self, bot: _Robot, ready: float) -> None:
+        """At the depot with legs left: load the next trip, leave at its planned departure (or ``ready``)."""
+        bot.waiting_at_depot = False
+        if not bot.legs:
+            return
+        customers = self._trip_customers(bot)
+        missing = [c for c in customers if c not in self.parcels]
+        if missing:
+            raise RobotStackError(f"robot {bot.robot}: no parcel given for customer(s) {missing}")
+        bot.conveyor = Conveyor(self.cfg.conveyor)  # packed again for this trip
+        bot.conveyor.load([self.parcels[c] for c in customers])
+        planned = bot.departures[bot.trip] if bot.trip < len(bot.departures) else ready
+        leave = max(ready, planned)
+        bot.trip += 1
+        bot.waiting_at_depot = True
+        bot.open_trip = {"robot": bot.robot, "departure": leave, "planned_departure": planned}
+        kind = "reload" if ready > 0 else "load"
+        detail = f"{len(customers)} parcels, leaves at {leave:.1f} s"
+        self.out.events.append({"t": ready, "robot": bot.robot, "kind": kind, "detail": detail})
+        self._push(leave, "go", bot)
+
+    def _go(self, bot: _Robot, t: float) -> None:
+        """Start the robot's next leg at ``t`` (home, when a re-plan left it nothing to do)."""
+        if not bot.legs:
+            if bot.node == self.depot:
+                return
+            bot.legs.append(
+                Leg(bot.node, self.depot, tuple(self.site.shortest_path(bot.node, self.depot)), None, "finish")
+            )
+        bot.waiting_at_depot = False
+        leg = bot.legs.popleft()
+        k = bot.leg_count
+        bot.leg_count += 1
+        if leg.origin == self.depot and bot.open_trip is not None and bot.open_trip["departure"] <= t + 1e-9:
+            self.out.events.append(
+                {"t": t, "robot": bot.robot, "kind": "depart", "detail": f"{len(bot.conveyor.parcels)} parcels"}
+            )
+        duration = self._drive(bot, leg, k, t)
+        bot.moving = leg
+        bot.node = leg.destination
+        nominal, eps = self.travel.arc(leg.origin, leg.destination)
+        bot.free_at = self._free_after(bot, leg, t + nominal + eps)
+        self._push(t + duration, "arrive", bot)
+
+    def _drive(self, bot: _Robot, leg: Leg, k: int, t: float) -> float:
+        """Simulate leg ``k`` of ``bot`` from ``t``: drive, disturbances, logs; returns its duration."""
+        cfg = self.cfg
+        robot = bot.robot
+        rng = drive_rng(self.seed, STREAM_EXECUTION, robot, k)
+        bot.rng = rng
+        if leg.origin == leg.destination:
+            self.out.legs.append(self._leg_row(robot, k, leg, 0.0, 0.0, 0, 1.0, 0.0, 0.0, 0.0))
+            return 0.0
+        path = self.site.path(leg.nodes)
+        walkers: list[Walker] = (
             crossing_walkers(path, rng, cfg.crossing_rate_per_100m, cfg.vehicle.nav_speed) if cfg.pedestrians else []
         )
-        result = drive(path, rng, cfg, t0=t, yaw=yaw, walkers=walkers, grade=site.grade)
-        arrival = t + result.duration
-        out.legs.append(_leg_row(site, data, robot, k, leg, path, result, len(walkers)))
-        out.traces.append(result.trace.assign(robot=robot, leg=k))
+        blocked, crowd = cfg.disturbances.draw(drive_rng(self.seed, STREAM_DISTURBANCE, robot, k))
+        start = t
+        if blocked > 0:
+            self.out.events.append({"t": t, "robot": robot, "kind": "blocked", "detail": f"waits {blocked:.1f} s"})
+            start = t + blocked
+        drive_cfg = cfg
+        if crowd > 0:
+            walkers = [*walkers, _crowd_walker(path, crowd, cfg)]
+            drive_cfg = replace(cfg, timeout_factor=cfg.timeout_factor + crowd * cfg.vehicle.nav_speed / path.length)
+            self.out.events.append({"t": t, "robot": robot, "kind": "crowd", "detail": f"about {crowd:.1f} s"})
+        result = drive(path, rng, drive_cfg, t0=start, yaw=bot.yaw, walkers=walkers, grade=self.site.grade)
+        stop_s = float(result.trace["stopped"].sum()) * cfg.dt if len(result.trace) else 0.0
+        duration = start - t + result.duration
+        row = self._leg_row(
+            robot, k, leg, path.length, duration, len(walkers), result.speed_efficiency, blocked, crowd, stop_s
+        )
+        self.out.legs.append(row)
+        if blocked > 0 and len(result.trace):
+            self.out.traces.append(_stationary(result.trace.iloc[:1], robot, k, t - 1.0, start, cfg, rng))
+        bot.last_trace = result.trace
+        self.out.traces.append(result.trace.assign(robot=robot, leg=k))
         for ev in result.events:
-            out.events.append({**ev, "robot": robot})
-        for row in result.labels:
-            out.labels.append({**row, "robot": robot, "leg": k})
-        out.events.append({"t": arrival, "robot": robot, "kind": "arrive", "detail": leg.destination})
-        t = arrival
-        yaw = result.final_yaw
-        if leg.customer is None:
-            continue
-        t = _serve(data, robot, leg.customer, leg.destination, arrival, conveyor, promised, rng, out)
-        out.traces.append(_stationary(result.trace, robot, k, arrival, t, cfg, rng))
-    out.events.append({"t": t, "robot": robot, "kind": "finish", "detail": mission.start})
+            self.out.events.append({**ev, "robot": robot})
+        for lab in result.labels:
+            self.out.labels.append({**lab, "robot": robot, "leg": k})
+        bot.yaw = result.final_yaw
+        return duration
 
+    def _free_after(self, bot: _Robot, leg: Leg, arrival: float) -> float:
+        """When a robot arriving at ``arrival`` is free again at the leg's stop (planned times)."""
+        d = self.data
+        if leg.action == "unload":
+            assert leg.customer is not None
+            c = d.index_of(leg.customer)
+            return max(arrival, float(d.ready[c])) + float(d.service_time[c])
+        return arrival + float(d.reload_time[bot.robot])
 
-def _leg_row(
-    site: SiteMap, data: ProblemData, robot: int, k: int, leg: Leg, path: Path, result: DriveLog, pedestrians: int
-) -> dict[str, Any]:
-    """The :attr:`Execution.legs` row of leg ``k``: its travel time against the nominal one and ``ε``."""
-    i = data.index_of(site.label(leg.origin))
-    j = data.index_of(site.label(leg.destination))
-    nominal = float(data.travel_time[i, j])
-    eps = float(data.epsilon[i, j])
-    deviation = result.duration - nominal
-    return {
-        "robot": robot,
-        "leg": k,
-        "origin": site.label(leg.origin),
-        "destination": site.label(leg.destination),
-        "length_m": path.length,
-        "travel_time": result.duration,
-        "nominal": nominal,
-        "epsilon": eps,
-        "deviation": deviation,
-        "within_epsilon": abs(deviation) <= eps + 1e-9,
-        "pedestrians": pedestrians,
-        "speed_efficiency": result.speed_efficiency,
-    }
+    def _arrive(self, bot: _Robot, t: float) -> None:
+        """The robot reaches the end of its leg: serve, reload or finish; re-plan if the leg calls for it."""
+        leg = bot.moving
+        assert leg is not None
+        bot.moving = None
+        bot.arrived_at = t
+        robot = bot.robot
+        self.out.events.append({"t": t, "robot": robot, "kind": "arrive", "detail": leg.destination})
+        cause = self.controller.trigger(self._last_leg(robot)) if self.controller is not None else None
+        if leg.action == "unload":
+            assert leg.customer is not None
+            done_at = self._serve(bot, leg, t)
+            self.done.add(leg.customer)
+            bot.trip_served.append(leg.customer)
+            c = self.data.index_of(leg.customer)
+            bot.free_at = max(t, float(self.data.ready[c])) + float(self.data.service_time[c])
+            if cause is not None:
+                self._replan(t, cause, robot)
+            self._push(done_at, "go", bot)
+            return
+        # back at the depot: the trip ends
+        reload = float(self.data.reload_time[robot])
+        if bot.open_trip is not None and bot.trip_served:
+            trip = len([r for r in self.out.trips if r["robot"] == robot])
+            self.out.trips.append({**bot.open_trip, "trip": trip, "customers": list(bot.trip_served), "return": t})
+        bot.open_trip = None
+        bot.trip_served = []
+        bot.free_at = t + reload
+        if cause is not None and self._replan(t, cause, robot):
+            return
+        if bot.legs:
+            self._leave_depot(bot, t + reload)
+        else:
+            self.out.events.append({"t": t, "robot": robot, "kind": "finish", "detail": leg.destination})
 
+    def _last_leg(self, robot: int) -> dict[str, Any]:
+        return next(row for row in reversed(self.out.legs) if row["robot"] == robot)
 
-def _serve(
-    data: ProblemData,
-    robot: int,
-    customer: int,
-    node: str,
-    arrival: float,
-    conveyor: Conveyor,
-    promised: Mapping[int, tuple[float, float]],
-    rng: np.random.Generator,
-    out: _ExecutionLog,
-) -> float:
-    """Wait for ``customer``'s window, drop its parcel, log the stop; returns the departure time."""
-    c = data.index_of(customer)
-    ready, due = float(data.ready[c]), float(data.due[c])
-    start = max(arrival, ready)
-    if start > arrival:
-        out.events.append({"t": arrival, "robot": robot, "kind": "wait", "detail": f"{start - arrival:.1f} s"})
-    drop = conveyor.drop(customer, rng)
-    out.events.append({"t": start, "robot": robot, "kind": "unload", "detail": f"customer {customer}"})
-    depart = start + drop
-    planned, planned_nominal = promised[customer]
-    out.stops.append(
-        {
+    def _serve(self, bot: _Robot, leg: Leg, arrival: float) -> float:
+        """Wait for the customer's window, drop its parcel, log the stop; returns the departure time."""
+        d = self.data
+        robot = bot.robot
+        customer = leg.customer
+        assert customer is not None
+        c = d.index_of(customer)
+        ready, due = float(d.ready[c]), float(d.due[c])
+        start = max(arrival, ready)
+        if start > arrival:
+            self.out.events.append({"t": arrival, "robot": robot, "kind": "wait", "detail": f"{start - arrival:.1f} s"})
+        rng = bot.rng
+        drop = bot.conveyor.drop(customer, rng)
+        self.out.events.append({"t": start, "robot": robot, "kind": "unload", "detail": f"customer {customer}"})
+        depart = start + drop
+        planned, planned_nominal = self.promised.get(customer, (math.nan, math.nan))
+        bot.stops += 1
+        self.out.stops.append(
+            {
+                "robot": robot,
+                "position": bot.stops,
+                "customer": customer,
+                "node": leg.destination,
+                "ready": ready,
+                "due": due,
+                "planned_service_start": planned,
+                "nominal_service_start": planned_nominal,
+                "arrival": arrival,
+                "waiting": start - arrival,
+                "service_start": start,
+                "violation": max(0.0, start - due),
+                "drop_s": drop,
+                "departure": depart,
+            }
+        )
+        self.out.traces.append(_stationary(bot.last_trace, robot, bot.leg_count - 1, arrival, depart, self.cfg, rng))
+        return depart
+
+    def _leg_row(
+        self,
+        robot: int,
+        k: int,
+        leg: Leg,
+        length: float,
+        duration: float,
+        pedestrians: int,
+        efficiency: float,
+        blocked: float,
+        crowd: float,
+        stop_s: float,
+    ) -> dict[str, Any]:
+        """The :attr:`Execution.legs` row of leg ``k``: its travel time against the nominal one and ``ε``."""
+        nominal, eps = self.travel.arc(leg.origin, leg.destination)
+        deviation = duration - nominal
+        label = self._label
+        return {
             "robot": robot,
-            "position": len([s for s in out.stops if s["robot"] == robot]) + 1,
-            "customer": customer,
-            "node": node,
-            "ready": ready,
-            "due": due,
-            "planned_service_start": planned,
-            "nominal_service_start": planned_nominal,
-            "arrival": arrival,
-            "waiting": start - arrival,
-            "service_start": start,
-            "violation": max(0.0, start - due),
-            "drop_s": drop,
-            "departure": depart,
+            "leg": k,
+            "origin": label(leg.origin),
+            "destination": label(leg.destination),
+            "length_m": length,
+            "travel_time": duration,
+            "nominal": nominal,
+            "epsilon": eps,
+            "deviation": deviation,
+            "within_epsilon": abs(deviation) <= eps + 1e-9,
+            "pedestrians": pedestrians,
+            "speed_efficiency": efficiency,
+            "blocked_s": blocked,
+            "crowd_s": crowd,
+            "stop_s": stop_s,
         }
-    )
-    return depart
+
+    def _label(self, node: str) -> int:
+        return self.site.label(node)
+
+    # ------------------------------------------------------------------ re-planning
+    def _state(self, bot: _Robot, now: float) -> RobotState:
+        """The robot as a re-plan at ``now`` sees it."""
+        leg = bot.moving
+        onboard = [p.customer for p in bot.conveyor.parcels]
+        if leg is not None and leg.action == "unload" and onboard and onboard[0] == leg.customer:
+            onboard = onboard[1:]
+        at_depot = bot.node == self.depot
+        if at_depot:
+            onboard = []
+        trips: list[list[int]] = [[]]
+        for other in bot.legs:
+            if other.action == "unload":
+                assert other.customer is not None
+                trips[-1].append(other.customer)
+            elif trips[-1]:
+                trips.append([])
+        return RobotState(
+            robot=bot.robot,
+            node=bot.node,
+            time=max(now, bot.free_at),
+            at_depot=at_depot,
+            onboard=tuple(onboard),
+            trips=tuple(tuple(t) for t in trips if t),
+        )
+
+    def _replan(self, now: float, cause: str, robot: int) -> bool:
+        """Ask the controller for new missions at ``now``; whether it gave any."""
+        assert self.controller is not None
+        states = [self._state(self.robots[v], now) for v in sorted(self.robots)]
+        log = self.out.replans
+        size = len(log)
+        answer = self.controller.replan(now, cause, states, frozenset(self.done), log)
+        for row in log[size:]:
+            row["robot"] = robot
+        if answer is None:
+            return False
+        self.promised.update(answer.promised)
+        for v, bot in self.robots.items():
+            mission = answer.missions.get(v)
+            if mission is None:
+                bot.legs, bot.departures, bot.trip = deque(), [], 0
+            else:
+                bot.take(mission, self.depot)
+            if bot.moving is None and bot.node == self.depot:
+                bot.version += 1  # a pending departure is superseded
+                bot.waiting_at_depot = False
+                bot.open_trip = None
+                bot.conveyor = Conveyor(self.cfg.conveyor)
+                if bot.legs:
+                    self._leave_depot(bot, max(now, bot.free_at))
+        return True
+
+
+def _crowd_walker(path: Path, stop_s: float, cfg: SimulationConfig) -> Walker:
+    """A crowd standing on ``path`` halfway along it, leaving ``stop_s`` after the robot gets there."""
+    s = min(max(path.length / 2.0, 3.0), max(path.length - 1.0, 0.0))
+    px, py = path.point_at(s)
+    h = path.heading_at(s)
+    nx, ny = -math.sin(h), math.cos(h)
+    leave = s / cfg.vehicle.nav_speed + 2.0 + stop_s
+    return ScriptedWalker([(0.0, px, py), (leave, px, py), (leave + 3.0, px + 3.0 * nx, py + 3.0 * ny)])
 
 
 def _stationary(
-    trace: pd.DataFrame, robot: int, leg: int, start: float, end: float, cfg: SimulationConfig, rng: np.random.Generator
+    trace: pd.DataFrame | None,
+    robot: int,
+    leg: int,
+    start: float,
+    end: float,
+    cfg: SimulationConfig,
+    rng: np.random.Generator,
 ) -> pd.DataFrame:
     """Trace rows (one per second) while the robot stands at a stop waiting or unloading."""
     times = np.arange(start, end, 1.0)[1:]
-    last = trace.iloc[-1] if len(trace) else None
+    last = trace.iloc[-1] if trace is not None and len(trace) else None
     n = times.size
     frame = pd.DataFrame(
         {
