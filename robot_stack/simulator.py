@@ -818,7 +818,7 @@ class _Loop:
         bot.waiting_at_depot = True
         bot.open_trip = {"robot": bot.robot, "departure": leave, "planned_departure": planned}
         kind = "reload" if ready > 0 else "load"
-        detail = f"{len(customers)} parcels, leaves at {leave:.1f} s"
+        detail = f"{len(customers)} parcels loaded, leaves at {leave:.1f} s"
         self.out.events.append({"t": ready, "robot": bot.robot, "kind": kind, "detail": detail})
         self._push(leave, "go", bot)
 

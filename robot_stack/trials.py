@@ -3,6 +3,9 @@
 * :func:`run_field_trial` (seed E1–E3): five customers and one robot on the parking lot —
   calibrate the travel times with the field protocol, plan robustly with the calibrated
   nominal times and ``ε`` (box), turn the plan into a mission and execute it in closed loop.
+  By default the 600 mm belt carries the five 120 mm parcels in one trip; with ``parcels=P``
+  the conveyor holds ``P`` parcels of 200 mm (the seed's three), so the robot makes several
+  trips and reloads at the depot between them.
 * :func:`run_vmm_trial` (seed E4/E5): 50 m straight on the sandy strip with the VMM off and
   on, comparing trip time and vibration.
 
@@ -38,6 +41,8 @@ from robot_stack.simulator import (
 from robot_stack.unloader import SERVICE_TIME_S, Parcel
 
 __all__ = [
+    "DEFAULT_RELOAD_TIME_S",
+    "SEED_PARCEL_LENGTH_MM",
     "WINDOW_SETS",
     "FieldTrialResult",
     "FieldTrialSpec",
@@ -50,6 +55,13 @@ __all__ = [
 
 #: Names of the time-window sets of the bundled field trial.
 WINDOW_SETS = ("relaxed", "strict")
+
+#: The seed's parcel: 200 mm long (its conveyor holds three).
+SEED_PARCEL_LENGTH_MM = 200.0
+
+#: Time to reload the conveyor at the depot between two trips (an assumption: about 15 s per
+#: parcel for three parcels, handed over and placed on the belt by a person).
+DEFAULT_RELOAD_TIME_S = 45.0
 
 
 @dataclass(frozen=True)
@@ -88,12 +100,22 @@ def load_field_trial_spec(path: str | FilePath | None = None) -> FieldTrialSpec:
 
 
 def build_problem(
-    site: SiteMap, spec: FieldTrialSpec, calibration: Calibration, windows: str, *, capacity_mm: float
+    site: SiteMap,
+    spec: FieldTrialSpec,
+    calibration: Calibration,
+    windows: str,
+    *,
+    capacity_mm: float,
+    parcels: int | None = None,
+    max_trips: int = 1,
+    reload_time: float = 0.0,
 ) -> ProblemData:
     """The planner's instance: calibrated nominal times and ``ε``, the windows, 20 s service.
 
     Demands are parcel lengths (mm) and the capacity is the conveyor's belt length, so the
-    plan respects what the unloader can carry.
+    plan respects what the unloader can carry. With ``parcels=P`` every customer's parcel
+    counts 1 and the capacity is ``P`` parcels per trip, with up to ``max_trips`` trips and
+    ``reload_time`` at the depot between two.
     """
     if windows not in spec.windows:
         raise RobotStackError(f"windows {windows!r}: unknown; choose one of {', '.join(sorted(spec.windows))}")
@@ -104,7 +126,14 @@ def build_problem(
     ready = [0.0] + [ws[c][0] for c in spec.customers]
     due = [max(ws[c][1] for c in spec.customers)] + [ws[c][1] for c in spec.customers]
     service = [0.0] + [SERVICE_TIME_S] * len(spec.customers)
-    demand = [0.0] + [spec.parcels[c][0] for c in spec.customers]
+    if parcels is None:
+        demand = [0.0] + [spec.parcels[c][0] for c in spec.customers]
+        capacity: float = capacity_mm
+        name = f"{site.name}-{windows}"
+    else:
+        demand = [0.0] + [1.0] * len(spec.customers)
+        capacity = float(parcels)
+        name = f"{site.name}-{windows}-{parcels}parcels"
     return ProblemData(
         travel_time=nominal,
         epsilon=epsilon,
@@ -112,11 +141,13 @@ def build_problem(
         due=due,
         service_time=service,
         demand=demand,
-        capacity=capacity_mm,
+        capacity=capacity,
         vehicles=1,
         node_ids=labels,
         coordinates=[site.position(n) for n in names],
-        name=f"{site.name}-{windows}",
+        name=name,
+        max_trips=max_trips,
+        reload_time=reload_time,
     )
 
 
@@ -141,6 +172,10 @@ def run_field_trial(
     site_path: str | FilePath | None = None,
     config: SimulationConfig | None = None,
     repetitions: int = 10,
+    parcels: int | None = None,
+    reload_time: float | None = None,
+    max_trips: int | None = None,
+    method: str = "enumerate",
 ) -> FieldTrialResult:
     """Calibrate → plan robust → execute, on the parking lot with five customers and one robot.
 
@@ -156,36 +191,141 @@ def run_field_trial(
         Simulation settings (defaults: VMM on, random crossing pedestrians).
     repetitions
         Calibration drives per edge and direction (10 in the seed's protocol).
+    parcels
+        The seed's conveyor: ``P`` parcels of 200 mm (the belt is ``P × 200`` mm, each
+        customer's parcel counts 1). The robot then makes trips and reloads at the depot
+        between them. ``None`` (default): the 600 mm belt carries the five 120 mm parcels of
+        the site file in one trip.
+    reload_time
+        Seconds to reload at the depot between trips (only with ``parcels``; default
+        :data:`DEFAULT_RELOAD_TIME_S`).
+    max_trips
+        Trips the robot may make (only with ``parcels``; default ``ceil(customers / P)``).
+    method
+        The :func:`rccvrptw.solve` method (``"enumerate"``: the exact robust optimum).
 
     Returns
     -------
     FieldTrialResult
-        Calibration, instance, plan, mission, execution and the summary.
+        Calibration, instance, plan, mission, execution and the summary. With ``parcels``,
+        the summary's ``compare`` block is the single-trip interpretation (600 mm belt),
+        planned on the same calibration and executed with the same seed.
 
     Raises
     ------
     RobotStackError
-        Unknown window set, or no plan keeps every window in the worst case.
+        Unknown window set, an option that does not apply, parcels that do not fit, or no
+        plan keeps every window in the worst case.
     """
     cfg = config or SimulationConfig()
     site = load_site_map(site_path)
     spec = load_field_trial_spec(site_path)
     if windows not in spec.windows:
         raise RobotStackError(f"windows {windows!r}: unknown; choose one of {', '.join(sorted(spec.windows))}")
+    trips = _trip_options(spec, cfg, parcels, reload_time, max_trips)
     nodes = [spec.depot, *spec.customers]
     calibration, samples = calibrate_site(site, nodes, repetitions=repetitions, seed=seed, config=cfg)
-    data = build_problem(site, spec, calibration, windows, capacity_mm=cfg.conveyor.belt_length_mm)
-    result = solve(data, "enumerate")
+    if trips is None:
+        data = build_problem(site, spec, calibration, windows, capacity_mm=cfg.conveyor.belt_length_mm)
+        run_cfg = cfg
+        parcel_of = {site.label(c): Parcel(site.label(c), *spec.parcels[c]) for c in spec.customers}
+    else:
+        p, reload, most = trips
+        data = build_problem(
+            site,
+            spec,
+            calibration,
+            windows,
+            capacity_mm=p * SEED_PARCEL_LENGTH_MM,
+            parcels=p,
+            max_trips=most,
+            reload_time=reload,
+        )
+        run_cfg = replace(cfg, conveyor=replace(cfg.conveyor, belt_length_mm=p * SEED_PARCEL_LENGTH_MM))
+        parcel_of = {
+            site.label(c): Parcel(site.label(c), SEED_PARCEL_LENGTH_MM, spec.parcels[c][1]) for c in spec.customers
+        }
+    result, missions, execution = _plan_and_execute(site, data, parcel_of, windows, seed, run_cfg, method)
+    summary = _field_summary(seed, windows, data, result, calibration, samples, execution)
+    if trips is not None:
+        single = build_problem(site, spec, calibration, windows, capacity_mm=cfg.conveyor.belt_length_mm)
+        single_parcels = {site.label(c): Parcel(site.label(c), *spec.parcels[c]) for c in spec.customers}
+        s_result, _, s_exec = _plan_and_execute(site, single, single_parcels, windows, seed, cfg, method)
+        summary["compare"] = {
+            "multi_trip": _headline(summary),
+            "single_trip": _headline(_field_summary(seed, windows, single, s_result, calibration, samples, s_exec)),
+        }
+    return FieldTrialResult(site, calibration, samples, data, result, missions, execution, summary)
+
+
+def _trip_options(
+    spec: FieldTrialSpec,
+    cfg: SimulationConfig,
+    parcels: int | None,
+    reload_time: float | None,
+    max_trips: int | None,
+) -> tuple[int, float, int] | None:
+    """``(P, reload time, max trips)`` of a multi-trip field trial, checked; ``None`` for the single trip."""
+    if parcels is None:
+        for name, value in (("reload_time", reload_time), ("max_trips", max_trips)):
+            if value is not None:
+                raise RobotStackError(f"{name}: applies only to multi-trip trials; give parcels=P too")
+        return None
+    n = len(spec.customers)
+    if isinstance(parcels, bool) or not isinstance(parcels, int) or parcels < 1:
+        raise RobotStackError(f"parcels: the conveyor holds a whole number of parcels >= 1, got {parcels!r}")
+    heaviest = max(spec.parcels[c][1] for c in spec.customers)
+    if parcels * heaviest > cfg.conveyor.max_load_kg + 1e-9:
+        raise RobotStackError(
+            f"parcels: {parcels} parcels of up to {heaviest:g} kg exceed the conveyor's "
+            f"{cfg.conveyor.max_load_kg:g} kg; at most {int(cfg.conveyor.max_load_kg // heaviest)}"
+        )
+    reload = DEFAULT_RELOAD_TIME_S if reload_time is None else float(reload_time)
+    if not (math.isfinite(reload) and reload >= 0):
+        raise RobotStackError(f"reload_time: must be a non-negative number of seconds, got {reload_time!r}")
+    needed = math.ceil(n / parcels)
+    most = needed if max_trips is None else max_trips
+    if isinstance(most, bool) or not isinstance(most, int) or most < needed:
+        raise RobotStackError(
+            f"max_trips: {n} customers at {parcels} parcels per trip need at least {needed} trips, got {max_trips!r}"
+        )
+    return parcels, reload, most
+
+
+def _plan_and_execute(
+    site: SiteMap,
+    data: ProblemData,
+    parcels: Mapping[int, Parcel],
+    windows: str,
+    seed: int,
+    cfg: SimulationConfig,
+    method: str,
+) -> tuple[Result, list[Mission], Execution]:
+    """Solve ``data`` robustly, build the missions and execute them."""
+    result = solve(data, method)
     if result.solution is None or not result.is_feasible():
         raise RobotStackError(
             f"windows {windows!r}: no plan keeps every window under the calibrated deviations ({result.message}); "
-            "widen the windows"
+            "widen the windows" + (" or allow more trips" if data.max_trips > 1 else "")
         )
     missions = build_missions(site, data, result.solution)
-    parcels = {site.label(c): Parcel(site.label(c), *spec.parcels[c]) for c in spec.customers}
     execution = execute_missions(site, data, result.solution, missions, parcels, seed=seed, config=cfg)
-    summary = _field_summary(seed, windows, data, result, calibration, samples, execution)
-    return FieldTrialResult(site, calibration, samples, data, result, missions, execution, summary)
+    return result, missions, execution
+
+
+def _headline(summary: Mapping[str, Any]) -> dict[str, Any]:
+    """The figures that compare two interpretations of the trial."""
+    keys = (
+        "route",
+        "trips",
+        "window_violations",
+        "idle_time",
+        "depot_wait_s",
+        "total_latency",
+        "planned_total_latency",
+        "completion_s",
+    )
+    return {k: summary[k] for k in keys}
 
 
 def _field_summary(
@@ -208,6 +348,13 @@ def _field_summary(
         "windows": windows,
         "customers": len(stops),
         "route": result.routes,
+        "parcels_per_trip": float(data.capacity[0]) if data.max_trips > 1 else None,
+        "max_trips": data.max_trips,
+        "reload_time_s": float(data.reload_time[0]),
+        "trips": _trips(data, result, execution),
+        "replans": len(execution.replans),
+        "depot_wait_s": _depot_wait(data, execution),
+        "completion_s": float(execution.trips["return"].max()) if len(execution.trips) else 0.0,
         "window_violations": execution.window_violations,
         "idle_time": execution.idle_time,
         "total_latency": execution.total_latency,
@@ -237,6 +384,42 @@ def _field_summary(
             )
         ],
     }
+
+
+def _trips(data: ProblemData, result: Result, execution: Execution) -> dict[str, list[dict[str, Any]]]:
+    """Per vehicle, its trips: customers, planned and actual departure, promised and actual return."""
+    ev = result.evaluation
+    assert ev is not None
+    out: dict[str, list[dict[str, Any]]] = {}
+    done = execution.trips
+    for route in ev.routes:
+        rows = done[(done["robot"] == route.vehicle) & (done["trip"] == route.trip)] if len(done) else done
+        actual = rows.iloc[0] if len(rows) else None
+        out.setdefault(str(route.vehicle), []).append(
+            {
+                "trip": route.trip,
+                "customers": [data.label(c) for c in route.customers],
+                "planned_departure": float(route.departure),
+                "departure": None if actual is None else float(actual["departure"]),
+                "promised_return": float(route.return_time),
+                "return": None if actual is None else float(actual["return"]),
+            }
+        )
+    return out
+
+
+def _depot_wait(data: ProblemData, execution: Execution) -> float:
+    """Time the robots stood at the depot between trips beyond the reload, waiting for the planned departure."""
+    trips = execution.trips
+    if len(trips) < 2:
+        return 0.0
+    wait = 0.0
+    for robot, rows in trips.groupby("robot"):
+        rows = rows.sort_values("trip")
+        back = rows["return"].to_numpy()[:-1]
+        leave = rows["departure"].to_numpy()[1:]
+        wait += float(np.sum(leave - back - float(data.reload_time[int(robot)])))
+    return wait
 
 
 @dataclass(frozen=True, eq=False)
