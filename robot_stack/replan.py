@@ -16,8 +16,11 @@ parcels on its conveyor, and the customers released and not served yet. The inst
 solved within a time budget, warm-started from the current plan restricted to those
 customers when the method takes a start, and the robots get new missions.
 
-Orders that make the instance infeasible are refused (the newest first); when even the orders
-already promised cannot all keep their windows, the current plan is kept. A robot's conveyor
+A customer that the current plan already serves late in the worst case (a disturbance beyond
+``ε`` has happened) gets its promised start as its due time, so the new plan serves it no
+later; the other windows stay hard. Orders that still make the instance infeasible are
+refused (the newest first); when even the orders already promised have no plan, the current
+plan is kept. A robot's conveyor
 drops its parcels front first, so the first trip of a robot carrying parcels keeps the
 conveyor's order (the plan is re-evaluated in that order).
 
@@ -332,7 +335,7 @@ class Replanner:
         row: dict[str, Any] = {"t": now, "cause": cause, "customers": len(remaining), "accepted": [], "rejected": []}
         log.append(row)
         if not remaining:
-            row.update(status="nothing to plan", solve_s=0.0, promised_latency=0.0)
+            row.update(status="nothing to plan", solve_s=0.0, promised_latency=0.0, late_promised=0)
             return None
         candidates = sorted(new, key=lambda c: (-self.orders[c].release, -c))
         refused: list[int] = []
@@ -345,13 +348,19 @@ class Replanner:
         row["solve_s"] = time.perf_counter() - t0
         if found is None:
             self.refused.update(c for c in new)
-            row.update(status="kept the current plan", rejected=sorted(new), promised_latency=math.nan)
+            row.update(status="kept the current plan", rejected=sorted(new), promised_latency=math.nan, late_promised=0)
             return None
-        state, plan, ev = found
+        state, plan, ev, relaxed = found
         self.refused.update(refused)
         accepted = [c for c in new if c not in refused]
         self.planned.update(accepted)
-        row.update(status="re-planned", accepted=accepted, rejected=sorted(refused), promised_latency=ev.total_latency)
+        row.update(
+            status="re-planned",
+            accepted=accepted,
+            rejected=sorted(refused),
+            promised_latency=ev.total_latency,
+            late_promised=relaxed,
+        )
         missions = build_missions(self.site, state.data, plan, nodes=state.nodes, origins=state.origins)
         promised = {
             state.data.label(c): (float(r.service_start[k]), float(r.nominal_service_start[k]))
@@ -362,11 +371,17 @@ class Replanner:
 
     def _solve(
         self, robots: Sequence[RobotState], customers: Sequence[int]
-    ) -> tuple[ReplanInstance, Solution, Evaluation] | None:
-        """A feasible plan of the state with ``customers`` (conveyor order kept), or ``None``."""
+    ) -> tuple[ReplanInstance, Solution, Evaluation, int] | None:
+        """A feasible plan of the state with ``customers`` (conveyor order kept), or ``None``.
+
+        A customer the current plan already serves late in the worst case has its due time
+        moved to that promised start (the new plan may not serve it later); the count of such
+        customers is the last item.
+        """
         state = replan_instance(self.universe, self.nodes, self.travel, robots, customers)
-        data = state.data
         start = current_plan(state, robots)
+        state, relaxed = _relax_late(state, start)
+        data = state.data
         p = self.policy
         method = p.method
         if method == "auto":
@@ -382,7 +397,25 @@ class Replanner:
             return None
         plan = _conveyor_order(data, result.solution, robots)
         ev = evaluate(data, plan)
-        return (state, plan, ev) if ev.feasible else None
+        return (state, plan, ev, relaxed) if ev.feasible else None
+
+
+def _relax_late(state: ReplanInstance, plan: Solution) -> tuple[ReplanInstance, int]:
+    """``state`` with the due time of every customer ``plan`` serves late moved to its promised start."""
+    data = state.data
+    if not plan.routes:
+        return state, 0
+    ev = evaluate(data, plan)
+    due = np.array(data.due, dtype=np.float64)
+    late = 0
+    for route in ev.routes:
+        for k, c in enumerate(route.customers):
+            if route.service_start[k] > due[c]:
+                due[c] = float(route.service_start[k])
+                late += 1
+    if not late:
+        return state, 0
+    return ReplanInstance(data.replace(due=due), state.nodes, state.origins), late
 
 
 def _conveyor_order(data: ProblemData, plan: Solution, robots: Sequence[RobotState]) -> Solution:
@@ -414,7 +447,12 @@ class ReplanScenario:
     reload_time_s
         Reload at the depot between trips.
     windows
-        Window set of the site file for the initial orders (one per delivery node).
+        Windows of the initial orders (one per delivery node): a window set of the site file,
+        or ``"promised"``: each customer is promised the window from 0 to its worst-case
+        service start in the robust plan with the site's relaxed windows, plus
+        ``promise_slack_s`` (what an operator would tell the customers).
+    promise_slack_s
+        Slack of the ``"promised"`` windows, s.
     disturbances
         Disturbances beyond the calibration.
     arrivals
@@ -424,10 +462,11 @@ class ReplanScenario:
     """
 
     robots: int = 2
-    parcels: int = 3
-    max_trips: int = 2
+    parcels: int = 2
+    max_trips: int = 3
     reload_time_s: float = DEFAULT_RELOAD_TIME_S
-    windows: str = "strict"
+    windows: str = "promised"
+    promise_slack_s: float = 60.0
     disturbances: Disturbances = field(default_factory=Disturbances)
     arrivals: OrderArrivals = field(default_factory=OrderArrivals)
     policy: ReplanPolicy = field(default_factory=ReplanPolicy)
@@ -437,8 +476,10 @@ class ReplanScenario:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise RobotStackError(f"ReplanScenario.{name}: must be an integer >= 1, got {value!r}")
-        if not (math.isfinite(self.reload_time_s) and self.reload_time_s >= 0):
-            raise RobotStackError(f"ReplanScenario.reload_time_s: must be >= 0, got {self.reload_time_s!r}")
+        for name in ("reload_time_s", "promise_slack_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise RobotStackError(f"ReplanScenario.{name}: must be a non-negative number, got {value!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -521,8 +562,9 @@ def run_replan_scenario(
     """
     site = site or load_site_map()
     spec = load_field_trial_spec()
-    if scenario.windows not in spec.windows:
-        raise RobotStackError(f"windows {scenario.windows!r}: unknown; choose one of {', '.join(sorted(spec.windows))}")
+    if scenario.windows != "promised" and scenario.windows not in spec.windows:
+        known = ", ".join(["promised", *sorted(spec.windows)])
+        raise RobotStackError(f"windows {scenario.windows!r}: unknown; choose one of {known}")
     base = config or SimulationConfig()
     cfg = replace(
         base,
@@ -534,15 +576,12 @@ def run_replan_scenario(
         calibration, _ = calibrate_site(site, labelled, repetitions=repetitions, seed=seed, config=base)
     nominal, eps = calibration.matrices_for([site.label(n) for n in labelled])
     travel = TravelTimes(tuple(labelled), nominal, eps)
-    ws = spec.windows[scenario.windows]
-    initial = [Order(k + 1, c, ws[c][0], ws[c][1]) for k, c in enumerate(spec.customers)]
+    initial = _initial_orders(site, travel, scenario, spec)
     arriving = scenario.arrivals.draw(seed, spec.customers, len(initial) + 1)
     orders = (*initial, *arriving)
     universe, nodes = _universe(site, travel, orders, scenario, spec.depot)
     first = universe.subset([universe.index_of(o.label) for o in initial])
-    result = solve(first, scenario.policy.method, time_limit=scenario.policy.time_limit_s)
-    if result.solution is None or not result.is_feasible():
-        raise RobotStackError(f"replan scenario: the initial orders have no robust plan ({result.message})")
+    result = _solve_initial(first, scenario.policy)
     plan = result.solution
     if plan.vehicles is None:
         ev0 = evaluate(first, plan)
@@ -557,6 +596,27 @@ def run_replan_scenario(
     )
     summary = _run_summary(seed, orders, execution)
     return ReplanRun(tuple(orders), universe, first, plan, missions, execution, summary)
+
+
+def _solve_initial(data: ProblemData, policy: ReplanPolicy) -> Any:
+    """The robust plan of the initial orders (an error when there is none)."""
+    result = solve(data, policy.method, time_limit=policy.time_limit_s)
+    if result.solution is None or not result.is_feasible():
+        raise RobotStackError(f"replan scenario: the initial orders have no robust plan ({result.message})")
+    return result
+
+
+def _initial_orders(site: SiteMap, travel: TravelTimes, scenario: ReplanScenario, spec: Any) -> list[Order]:
+    """One order per delivery node, with the scenario's windows."""
+    if scenario.windows != "promised":
+        ws = spec.windows[scenario.windows]
+        return [Order(k + 1, c, ws[c][0], ws[c][1]) for k, c in enumerate(spec.customers)]
+    ws = spec.windows["relaxed"]
+    loose = [Order(k + 1, c, ws[c][0], ws[c][1]) for k, c in enumerate(spec.customers)]
+    data, _ = _universe(site, travel, loose, scenario, spec.depot)
+    ev = _solve_initial(data, scenario.policy).evaluation
+    promise = {data.label(c): float(ev.service_start[c]) for c in data.customers}
+    return [Order(o.label, o.node, o.ready, promise[o.label] + scenario.promise_slack_s) for o in loose]
 
 
 def _run_summary(seed: int, orders: Sequence[Order], execution: Execution) -> dict[str, Any]:
@@ -590,7 +650,7 @@ STUDY_SETTINGS: dict[str, dict[str, Any]] = {
         "disturbances": Disturbances(blocked_probability=0.25, blocked_s=90.0, crowd_probability=0.15, crowd_s=30.0),
         "arrivals": OrderArrivals(),
     },
-    "new orders": {"disturbances": Disturbances(), "arrivals": OrderArrivals(rate_per_hour=12.0)},
+    "new orders": {"disturbances": Disturbances(), "arrivals": OrderArrivals(rate_per_hour=18.0)},
 }
 
 #: Columns of the study's CSV.

@@ -454,7 +454,8 @@ class Execution:
         planned_departure, return (arrival back at the depot).
     replans
         One row per re-plan (:data:`REPLAN_COLUMNS`): when, why, the solver's status, the
-        customers planned, orders accepted and rejected, solve time, promised latency.
+        customers planned, orders accepted and rejected, solve time, promised latency and how
+        many customers were already promised late.
     """
 
     stops: pd.DataFrame
@@ -683,6 +684,7 @@ REPLAN_COLUMNS = (
     "rejected",
     "solve_s",
     "promised_latency",
+    "late_promised",
 )
 
 
@@ -834,6 +836,8 @@ class _Loop:
         leg = bot.legs.popleft()
         k = bot.leg_count
         bot.leg_count += 1
+        if leg.customer is not None:
+            self.done.add(leg.customer)  # committed: a re-plan from now on leaves it to this robot
         if leg.origin == self.depot and bot.open_trip is not None and bot.open_trip["departure"] <= t + 1e-9:
             self.out.events.append(
                 {"t": t, "robot": bot.robot, "kind": "depart", "detail": f"{len(bot.conveyor.parcels)} parcels"}
@@ -907,7 +911,6 @@ class _Loop:
         if leg.action == "unload":
             assert leg.customer is not None
             done_at = self._serve(bot, leg, t)
-            self.done.add(leg.customer)
             bot.trip_served.append(leg.customer)
             c = self.data.index_of(leg.customer)
             bot.free_at = max(t, float(self.data.ready[c])) + float(self.data.service_time[c])
