@@ -202,9 +202,9 @@ def build_missions(
     missions: list[Mission] = []
     for robot, trips, times in zip(robots, tours, departures):
         origin = depot if solution.vehicles is None else (starts[robot] or depot)
-        st = data.starts[robot] if solution.vehicles is not None else None
+        start = data.starts[robot] if solution.vehicles is not None else None
         stops: list[tuple[str, int | None, Action]] = []
-        if st is not None and not st.at_depot and not st.onboard:
+        if start is not None and not start.at_depot and not start.onboard:
             stops.append((depot, None, "reload"))
         for t, trip in enumerate(trips):
             if t > 0:

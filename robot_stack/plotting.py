@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from robot_stack.trials import FieldTrialResult, VMMTrialResult
 
 __all__ = [
+    "plot_replan_study",
     "plot_site",
     "plot_speed_profile",
     "plot_trajectory",
@@ -31,6 +32,7 @@ __all__ = [
     "plot_windows",
     "save_field_trial_plots",
     "save_figure",
+    "save_replan_study_plots",
     "save_vmm_trial_plots",
 ]
 
@@ -155,3 +157,50 @@ def save_vmm_trial_plots(trial: VMMTrialResult, folder: str | FilePath) -> list[
     ax.legend(fontsize=8)
     vib = save_figure(fig, out / "vibration.png")
     return [speed, vib]
+
+
+#: The measures of the re-planning study's figure: CSV column and axis label.
+_STUDY_MEASURES = (
+    ("window_violations", "window violations per run"),
+    ("max_lateness_s", "largest lateness (s)"),
+    ("total_latency", "total latency (s)"),
+    ("served", "orders served"),
+)
+
+
+def plot_replan_study(frame: pd.DataFrame, axes: Any = None) -> Any:
+    """Violations, largest lateness, total latency and orders served per setting, re-planning off vs on.
+
+    Bars are means with one standard deviation; dots are the runs.
+    """
+    if axes is None:
+        _, axes = plt.subplots(1, len(_STUDY_MEASURES), figsize=(13.0, 3.6))
+    settings = list(dict.fromkeys(frame["setting"]))
+    x = np.arange(len(settings))
+    width = 0.38
+    colours = {"off": "0.6", "on": "tab:blue"}
+    for ax, (column, label) in zip(axes, _STUDY_MEASURES):
+        for k, policy in enumerate(("off", "on")):
+            rows = frame[frame["replanning"] == policy]
+            means = [float(rows.loc[rows["setting"] == s, column].mean()) for s in settings]
+            sds = [float(rows.loc[rows["setting"] == s, column].std(ddof=0)) for s in settings]
+            pos = x + (k - 0.5) * width
+            ax.bar(pos, means, width, yerr=sds, color=colours[policy], capsize=3, label=f"re-planning {policy}")
+            for p, s in zip(pos, settings):
+                values = rows.loc[rows["setting"] == s, column].to_numpy(dtype=float)
+                jitter = np.linspace(-0.1, 0.1, values.size) if values.size > 1 else np.zeros(values.size)
+                ax.scatter(p + jitter, values, s=6, color="k", zorder=3)
+        ax.set_xticks(x, settings)
+        ax.set_ylabel(label)
+        ax.set_ylim(bottom=0)
+    axes[0].legend(fontsize=8)
+    axes[0].figure.suptitle("re-planning in the closed loop")
+    return axes
+
+
+def save_replan_study_plots(frame: pd.DataFrame, folder: str | FilePath) -> list[FilePath]:
+    """The re-planning study's figure (:func:`plot_replan_study`) as ``replan_study.png``."""
+    axes = plot_replan_study(frame)
+    fig = axes[0].figure
+    fig.tight_layout()
+    return [save_figure(fig, FilePath(folder) / "replan_study.png")]

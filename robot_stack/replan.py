@@ -52,6 +52,7 @@ from robot_stack.map import SiteMap, load_site_map
 from robot_stack.mission import Mission, build_missions
 from robot_stack.simulator import (
     STREAM_ORDERS,
+    Controller,
     Disturbances,
     Execution,
     Replan,
@@ -535,6 +536,7 @@ def run_replan_scenario(
     site: SiteMap | None = None,
     config: SimulationConfig | None = None,
     repetitions: int = 10,
+    controller: Callable[..., Controller] | None = None,
 ) -> ReplanRun:
     """Plan the initial orders robustly, then execute with the scenario's disturbances and orders.
 
@@ -552,6 +554,9 @@ def run_replan_scenario(
         Simulation settings (the scenario's disturbances and conveyor replace its own).
     repetitions
         Calibration drives per direction, when ``calibration`` is not given.
+    controller
+        Makes the controller when re-planning is on, called like :class:`Replanner`
+        (default: :class:`Replanner`).
 
     Returns
     -------
@@ -590,9 +595,10 @@ def run_replan_scenario(
     missions = build_missions(site, first, plan, nodes=first_nodes)
     in_universe = Solution([[universe.index_of(first.label(c)) for c in r] for r in plan.routes], plan.vehicles)
     parcels = {o.label: Parcel(o.label, SEED_PARCEL_LENGTH_MM, o.mass_kg) for o in orders}
-    controller = Replanner(site, universe, nodes, travel, orders, scenario.policy) if scenario.policy.enabled else None
+    make = controller or Replanner
+    loop = make(site, universe, nodes, travel, orders, scenario.policy) if scenario.policy.enabled else None
     execution = execute_missions(
-        site, universe, in_universe, missions, parcels, seed=seed, config=cfg, travel=travel, controller=controller
+        site, universe, in_universe, missions, parcels, seed=seed, config=cfg, travel=travel, controller=loop
     )
     summary = _run_summary(seed, orders, execution)
     return ReplanRun(tuple(orders), universe, first, plan, missions, execution, summary)

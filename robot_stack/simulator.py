@@ -429,6 +429,23 @@ def _record(
     cols["stopped"].append(float(stopped))
 
 
+_TRIP_COLUMNS = ("robot", "trip", "customers", "departure", "planned_departure", "return")
+
+#: Columns of :attr:`Execution.replans`.
+REPLAN_COLUMNS = (
+    "t",
+    "cause",
+    "robot",
+    "status",
+    "customers",
+    "accepted",
+    "rejected",
+    "solve_s",
+    "promised_latency",
+    "late_promised",
+)
+
+
 @dataclass(frozen=True, eq=False)
 class Execution:
     """The outcome of executing missions.
@@ -669,23 +686,6 @@ def execute_missions(
         trips=pd.DataFrame(out.trips, columns=list(_TRIP_COLUMNS)),
         replans=pd.DataFrame(out.replans, columns=list(REPLAN_COLUMNS)),
     )
-
-
-_TRIP_COLUMNS = ("robot", "trip", "customers", "departure", "planned_departure", "return")
-
-#: Columns of :attr:`Execution.replans`.
-REPLAN_COLUMNS = (
-    "t",
-    "cause",
-    "robot",
-    "status",
-    "customers",
-    "accepted",
-    "rejected",
-    "solve_s",
-    "promised_latency",
-    "late_promised",
-)
 
 
 @dataclass
@@ -948,6 +948,7 @@ class _Loop:
         if start > arrival:
             self.out.events.append({"t": arrival, "robot": robot, "kind": "wait", "detail": f"{start - arrival:.1f} s"})
         rng = bot.rng
+        assert rng is not None  # the drive to this stop made it
         drop = bot.conveyor.drop(customer, rng)
         self.out.events.append({"t": start, "robot": robot, "kind": "unload", "detail": f"customer {customer}"})
         depart = start + drop

@@ -414,10 +414,10 @@ def _depot_wait(data: ProblemData, execution: Execution) -> float:
     if len(trips) < 2:
         return 0.0
     wait = 0.0
-    for robot, rows in trips.groupby("robot"):
-        rows = rows.sort_values("trip")
-        back = rows["return"].to_numpy()[:-1]
-        leave = rows["departure"].to_numpy()[1:]
+    for robot in sorted(set(trips["robot"])):
+        rows = trips[trips["robot"] == robot].sort_values("trip")
+        back = rows["return"].to_numpy(dtype=float)[:-1]
+        leave = rows["departure"].to_numpy(dtype=float)[1:]
         wait += float(np.sum(leave - back - float(data.reload_time[int(robot)])))
     return wait
 
