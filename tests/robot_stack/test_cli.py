@@ -69,3 +69,11 @@ def test_no_command_prints_help_and_exits_2(capsys) -> None:
     """Without a subcommand the CLI prints its help and exits 2."""
     assert main([]) == 2
     assert "field-trial" in capsys.readouterr().err
+
+
+def test_multi_trip_flags_need_parcels(tmp_path, capsys) -> None:
+    """``--reload-time`` and ``--max-trips`` without ``--parcels`` do not apply: exit 2, one line."""
+    for flag in (["--reload-time", "30"], ["--max-trips", "2"]):
+        assert main(["field-trial", *flag, "--output", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and all("applies only to multi-trip trials" in line for line in err)

@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from rccvrptw import ProblemData, Solution
+from rccvrptw import ProblemData, Solution, evaluate
 from robot_stack.errors import SimulationError, UnloaderError
 from robot_stack.map import Path, SiteMap
 from robot_stack.mission import build_missions
 from robot_stack.pedestrians import ScriptedWalker
-from robot_stack.simulator import SimulationConfig, drive, drive_rng, execute_missions
+from robot_stack.simulator import Disturbances, SimulationConfig, drive, drive_rng, execute_missions
 from robot_stack.unloader import Parcel
 
 LOT_NODES = ["depot", "D1", "D2", "D3", "D4", "D5"]
@@ -106,3 +108,83 @@ def test_simulation_config_is_validated() -> None:
         SimulationConfig(dt=0.0)
     with pytest.raises(Exception, match="speed_efficiency"):
         SimulationConfig(speed_efficiency=(0.9, 1.1))
+
+
+def _trips_plan(site: SiteMap, tours: list[list[list[int]]], reload: float = 45.0) -> tuple[ProblemData, Solution]:
+    times = site.travel_time_matrix(LOT_NODES)
+    data = ProblemData(
+        travel_time=times,
+        epsilon=5.0,
+        ready=[0, 0, 0, 0, 0, 400],
+        due=np.full(6, 3000.0),
+        service_time=[0, 20, 20, 20, 20, 20],
+        demand=1.0,
+        capacity=3.0,
+        vehicles=len(tours),
+        node_ids=[site.label(n) for n in LOT_NODES],
+        max_trips=2,
+        reload_time=reload,
+    )
+    return data, Solution.from_tours(tours)
+
+
+def test_multi_trip_missions_build_and_execute(site: SiteMap) -> None:
+    """One mission per vehicle with trips: a reload at the depot between them, each trip loaded on its own.
+
+    The conveyor (three 200 mm parcels) is never overloaded, every customer is served once,
+    the reloads are logged, and each later trip leaves the depot at its planned departure.
+    """
+    data, solution = _trips_plan(site, [[[3, 2, 1], [4]], [[5]]])
+    missions = build_missions(site, data, solution)
+    assert [m.robot for m in missions] == [0, 1]
+    first = missions[0]
+    assert first.trips == [[3, 2, 1], [4]]
+    assert [w.action for w in first.waypoints].count("reload") == 1
+    assert first.waypoints[-1].action == "finish" and first.waypoints[-1].node == "depot"
+    assert [leg.action for leg in first.legs()] == ["unload", "unload", "unload", "reload", "unload", "finish"]
+    plan = evaluate(data, solution)
+    assert first.departures == tuple(r.departure for r in plan.routes if r.vehicle == 0)
+    parcels = {c: Parcel(c, 200.0, 1.5) for c in range(1, 6)}
+    ex = execute_missions(site, data, solution, missions, parcels, seed=5)
+    assert sorted(ex.stops["customer"]) == [1, 2, 3, 4, 5]
+    trips = ex.trips
+    assert sorted(tuple(c) for c in trips["customers"]) == [(3, 2, 1), (4,), (5,)]
+    assert trips["customers"].map(len).max() <= 3
+    second = trips[(trips["robot"] == 0) & (trips["trip"] == 1)].iloc[0]
+    back = trips[(trips["robot"] == 0) & (trips["trip"] == 0)].iloc[0]["return"]
+    planned = plan.routes[1].departure
+    assert second["planned_departure"] == pytest.approx(planned)
+    assert second["departure"] == pytest.approx(max(planned, back + 45.0))
+    reloads = ex.events[ex.events["kind"] == "reload"]
+    assert len(reloads) == 1 and reloads.iloc[0]["robot"] == 0
+    assert reloads.iloc[0]["t"] == pytest.approx(back + 45.0)
+    served_4 = ex.stops.set_index("customer").loc[4]
+    assert served_4["arrival"] > second["departure"]
+    assert ex.window_violations == 0
+    assert ex.replans.empty
+
+
+def test_a_trip_that_overflows_the_conveyor_is_refused(site: SiteMap) -> None:
+    """Four 200 mm parcels on one trip do not fit the 600 mm belt: a clear error before the robot leaves."""
+    data, solution = _trips_plan(site, [[[1, 2, 3, 4], [5]]])
+    missions = build_missions(site, data, solution)
+    parcels = {c: Parcel(c, 200.0, 1.0) for c in range(1, 6)}
+    with pytest.raises(UnloaderError, match="conveyor overload"):
+        execute_missions(site, data, solution, missions, parcels)
+
+
+def test_disturbances_delay_the_leg_they_hit(site: SiteMap) -> None:
+    """A blocked sidewalk adds its wait to the leg; a crowd stops the robot (a simulated red pedestrian)."""
+    base = SimulationConfig(pedestrians=False)
+    calm = _execute(site, [[1]], seed=2, config=base)
+    blocked = _execute(
+        site, [[1]], seed=2, config=replace(base, disturbances=Disturbances(blocked_probability=1.0, blocked_s=30.0))
+    )
+    np.testing.assert_allclose(blocked.legs["travel_time"], calm.legs["travel_time"] + 30.0)
+    assert (blocked.events["kind"] == "blocked").sum() == 2
+    crowd = _execute(
+        site, [[1]], seed=2, config=replace(base, disturbances=Disturbances(crowd_probability=1.0, crowd_s=15.0))
+    )
+    assert (crowd.legs["stop_s"] > 10.0).all()
+    assert (crowd.legs["travel_time"] > calm.legs["travel_time"] + 10.0).all()
+    assert (crowd.events["kind"] == "pedestrian_stop").any()

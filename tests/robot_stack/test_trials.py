@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -88,3 +90,46 @@ def test_calibrated_robust_plan_keeps_its_windows_under_the_simulator_noise(wind
     legs = trial.execution.legs
     # A fresh drive may exceed its arc's sampled ε slightly, but never by much.
     assert (legs["deviation"].abs() <= legs["epsilon"] + 1.5).all()
+
+
+def test_field_trial_with_the_seeds_conveyor_makes_trips(tmp_path, capsys) -> None:
+    """``field-trial --parcels 3 --seed 0``: three 200 mm parcels per trip, two trips with a reload between.
+
+    summary.json has ``trips`` (each with its customers, departure and return) and ``replans``
+    (0), next to the single-trip interpretation in ``compare``.
+    """
+    from robot_stack.cli import main
+
+    out = tmp_path / "ft3"
+    argv = ["field-trial", "--parcels", "3", "--seed", "0", "--repetitions", "3", "--no-plots", "--output", str(out)]
+    assert main(argv) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["replans"] == 0 and s["max_trips"] == 2 and s["parcels_per_trip"] == 3.0
+    (trips,) = s["trips"].values()
+    assert len(trips) == 2
+    assert sorted(c for t in trips for c in t["customers"]) == sorted(s["stops"][k]["customer"] for k in range(5))
+    assert all(len(t["customers"]) <= 3 for t in trips)
+    first, second = trips
+    assert second["planned_departure"] == pytest.approx(first["promised_return"] + s["reload_time_s"])
+    assert second["departure"] == pytest.approx(max(second["planned_departure"], first["return"] + 45.0))
+    assert first["return"] <= first["promised_return"] + 5.0
+    assert s["window_violations"] == 0
+    single = s["compare"]["single_trip"]
+    assert len(single["route"]) == 1 and len(single["route"][0]) == 5
+    assert s["compare"]["multi_trip"]["total_latency"] == s["total_latency"]
+    missions = json.loads((out / "missions.json").read_text())["missions"]
+    actions = [w["action"] for w in missions[0]["waypoints"]]
+    assert actions.count("reload") == 1 and actions[-1] == "finish"
+    assert "trip 1" in capsys.readouterr().out
+
+
+def test_multi_trip_options_are_checked() -> None:
+    """Options of multi-trip trials need ``parcels``; impossible ones are refused before any drive."""
+    with pytest.raises(RobotStackError, match="reload_time: applies only"):
+        run_field_trial(reload_time=30.0, repetitions=2)
+    with pytest.raises(RobotStackError, match="exceed the conveyor"):
+        run_field_trial(parcels=6, repetitions=2)
+    with pytest.raises(RobotStackError, match="at least 2 trips"):
+        run_field_trial(parcels=3, max_trips=1, repetitions=2)
+    with pytest.raises(RobotStackError, match="parcels"):
+        run_field_trial(parcels=0, repetitions=2)
