@@ -244,12 +244,15 @@ def _replan_study(args: argparse.Namespace) -> int:
 
         save_replan_study_plots(frame, out)
     print(f"re-planning study, {args.seeds} seeds, {args.robots} robots, {args.parcels} parcels per trip:")
-    print(f"  {'setting':<14}{'re-planning':<13}{'violations':>11}{'latency (s)':>13}{'served':>8}{'re-plans':>10}")
+    print(
+        f"  {'setting':<14}{'re-planning':<13}{'violations':>11}{'lateness (s)':>14}{'latency (s)':>13}"
+        f"{'served':>8}{'re-plans':>10}"
+    )
     for setting, policies in summary["settings"].items():
         for policy, m in policies.items():
             print(
-                f"  {setting:<14}{policy:<13}{m['window_violations']:>11.2f}{m['total_latency']:>13.1f}"
-                f"{m['served']:>8.2f}{m['replans']:>10.2f}"
+                f"  {setting:<14}{policy:<13}{m['window_violations']:>11.2f}{m['max_lateness_s']:>14.1f}"
+                f"{m['total_latency']:>13.1f}{m['served']:>8.2f}{m['replans']:>10.2f}"
             )
     print(f"  wrote {csv}, {out}/summary.json" + ("" if args.no_plots else f" and {out}/replan_study.png"))
     return EXIT_OK

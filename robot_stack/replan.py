@@ -745,9 +745,12 @@ def _study_summary(frame: pd.DataFrame, scenario: ReplanScenario, seeds: Sequenc
             "runs": len(rows),
             "window_violations": float(rows["window_violations"].mean()),
             "runs_with_violations": int((rows["window_violations"] > 0).sum()),
+            "max_lateness_s": float(rows["max_lateness_s"].mean()),
             "total_latency": float(rows["total_latency"].mean()),
+            "latency_from_release": float(rows["latency_from_release"].mean()),
             "served": float(rows["served"].mean()),
             "orders": float(rows["orders"].mean()),
+            "refused": float(rows["refused"].mean()),
             "replans": float(rows["replans"].mean()),
             "max_solve_s": float(rows["max_solve_s"].max()),
         }

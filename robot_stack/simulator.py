@@ -926,8 +926,8 @@ class _Loop:
         bot.open_trip = None
         bot.trip_served = []
         bot.free_at = t + reload
-        if cause is not None and self._replan(t, cause, robot):
-            return
+        if cause is not None and self._replan(t, cause, robot) and bot.legs:
+            return  # the re-plan has loaded its next trip
         if bot.legs:
             self._leave_depot(bot, t + reload)
         else:
