@@ -155,6 +155,7 @@ def _field_trial(args: argparse.Namespace) -> int:
     atomic_write_text(out / "stops.csv", ex.stops.to_csv(index=False))
     atomic_write_text(out / "legs.csv", ex.legs.to_csv(index=False))
     atomic_write_text(out / "events.csv", ex.events.to_csv(index=False))
+    atomic_write_text(out / "trips.csv", ex.trips.to_csv(index=False))
     atomic_write_text(out / "trace.csv", ex.trace.to_csv(index=False))
     if not args.no_plots:
         from robot_stack.plotting import save_field_trial_plots
