@@ -5,7 +5,8 @@ parcels: a site map whose shortest paths give the planner's travel times, missio
 from rccvrptw plans, a kinematic vehicle with pure pursuit, the vibration monitoring module
 (RANSAC ground plane, roughness, speed factor β), pedestrian prediction and classification
 with a vocalizer, the conveyor unloader, the calibration loop of the seed's field protocol,
-and the two field trials. ``robot_stack`` imports ``rccvrptw``, never the reverse.
+the two field trials (one trip, or the seed's conveyor with trips and reloads), and live
+re-planning in the closed loop. ``robot_stack`` imports ``rccvrptw``, never the reverse.
 """
 
 from robot_stack.calibration import calibrate_site, drive_every_edge
@@ -22,11 +23,24 @@ from robot_stack.pedestrians import (
     Predictor,
     ScriptedWalker,
 )
+from robot_stack.replan import (
+    Order,
+    OrderArrivals,
+    Replanner,
+    ReplanPolicy,
+    ReplanScenario,
+    replan_instance,
+    run_replan_scenario,
+    run_replan_study,
+)
 from robot_stack.simulator import (
+    Disturbances,
     DriveLog,
     Execution,
+    RobotState,
     ScenarioResult,
     SimulationConfig,
+    TravelTimes,
     drive,
     drive_rng,
     execute_missions,
@@ -43,24 +57,32 @@ __all__ = [
     "ConstantVelocityPredictor",
     "Conveyor",
     "ConveyorParams",
+    "Disturbances",
     "DriveLog",
     "Execution",
     "FieldTrialResult",
     "GoalSeekingWalker",
     "MapError",
     "Mission",
+    "Order",
+    "OrderArrivals",
     "Parcel",
     "Path",
     "PedestrianClassifier",
     "PedestrianModule",
     "PedestrianScenario",
     "Predictor",
+    "ReplanPolicy",
+    "ReplanScenario",
+    "Replanner",
     "RobotStackError",
+    "RobotState",
     "ScenarioResult",
     "ScriptedWalker",
     "SimulationConfig",
     "SimulationError",
     "SiteMap",
+    "TravelTimes",
     "UnloaderError",
     "VMMParams",
     "VMMTrialResult",
@@ -80,7 +102,10 @@ __all__ = [
     "load_site_map",
     "mission_to_ros_yaml",
     "missions_to_json",
+    "replan_instance",
     "run_field_trial",
     "run_pedestrian_scenario",
+    "run_replan_scenario",
+    "run_replan_study",
     "run_vmm_trial",
 ]
