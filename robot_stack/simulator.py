@@ -770,8 +770,12 @@ class _Loop:
             bot.take(mission, self.depot)
             if mission.start == self.depot:
                 self._leave_depot(bot, 0.0)
-            else:
-                self._push(mission.departures[0] if mission.departures else 0.0, "go", bot)
+            else:  # a robot starting away: the parcels of its current trip are on board
+                bot.conveyor.load([self.parcels[c] for c in self._trip_customers(bot)])
+                leave = mission.departures[0] if mission.departures else 0.0
+                if bot.legs and bot.legs[0].action == "unload":
+                    bot.open_trip = {"robot": bot.robot, "departure": leave, "planned_departure": leave}
+                self._push(leave, "go", bot)
         releases = list(self.controller.releases()) if self.controller is not None else []
         for t, customer in releases:
             self._push(float(t), "release", None, customer)

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 from rccvrptw import ProblemData, Solution, evaluate
-from robot_stack.errors import SimulationError, UnloaderError
+from rccvrptw.problem import VehicleStart
+from robot_stack.errors import MapError, SimulationError, UnloaderError
 from robot_stack.map import Path, SiteMap
 from robot_stack.mission import build_missions
 from robot_stack.pedestrians import ScriptedWalker
@@ -188,3 +189,38 @@ def test_disturbances_delay_the_leg_they_hit(site: SiteMap) -> None:
     assert (crowd.legs["stop_s"] > 10.0).all()
     assert (crowd.legs["travel_time"] > calm.legs["travel_time"] + 10.0).all()
     assert (crowd.events["kind"] == "pedestrian_stop").any()
+
+
+def test_a_robot_starting_away_serves_its_parcels_on_board_first(site: SiteMap) -> None:
+    """A mission from a free position: the parcels on board are dropped first, then the robot reloads."""
+    times = site.travel_time_matrix(LOT_NODES)
+    starts = [
+        VehicleStart(time=50.0, travel_time=times[3], deviation=np.full(6, 2.0), onboard=(2, 1)),
+        VehicleStart(time=10.0),
+    ]
+    data = ProblemData(
+        travel_time=times,
+        epsilon=2.0,
+        ready=np.zeros(6),
+        due=np.full(6, 3000.0),
+        service_time=[0, 20, 20, 20, 20, 20],
+        capacity=3.0,
+        vehicles=2,
+        node_ids=[site.label(n) for n in LOT_NODES],
+        max_trips=2,
+        reload_time=30.0,
+        starts=starts,
+    )
+    solution = Solution.from_tours([[[2, 1], [3, 4]], [[5]]])
+    missions = build_missions(site, data, solution, origins=["D3", None])
+    assert missions[0].start == "D3" and missions[0].trips == [[2, 1], [3, 4]]
+    ex = execute_missions(site, data, solution, missions, {c: Parcel(c) for c in range(1, 6)}, seed=0)
+    mine = ex.stops[ex.stops["robot"] == 0]
+    assert mine["customer"].tolist() == [2, 1, 3, 4]
+    assert mine["arrival"].iloc[0] > 50.0
+    trips = ex.trips[ex.trips["robot"] == 0]
+    assert [list(c) for c in trips["customers"]] == [[2, 1], [3, 4]]
+    assert trips["departure"].iloc[1] >= trips["return"].iloc[0] + 30.0
+    assert ex.trips[ex.trips["robot"] == 1]["departure"].tolist() == [10.0]
+    with pytest.raises(MapError, match="origins"):
+        build_missions(site, data, solution)
