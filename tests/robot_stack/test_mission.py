@@ -98,6 +98,7 @@ def _same_angle(a: float, b: float, tol: float = 1e-6) -> bool:
 
 def _assert_round_trip(mission: Mission, back: Mission) -> None:
     assert (back.robot, back.start) == (mission.robot, mission.start)
+    assert back.departures == mission.departures
     assert len(back.waypoints) == len(mission.waypoints)
     for w, r in zip(mission.waypoints, back.waypoints, strict=True):
         assert (r.node, r.action, r.customer) == (w.node, w.action, w.customer)
@@ -154,11 +155,14 @@ def _missions(draw: st.DrawFn) -> Mission:
     count = draw(st.integers(0, 6))
     waypoints = []
     for k in range(count):
-        action = "finish" if k == count - 1 else draw(st.sampled_from(["navigate", "unload"]))
+        action = "finish" if k == count - 1 else draw(st.sampled_from(["navigate", "unload", "reload"]))
         customer = draw(st.integers(-(2**40), 2**40)) if action == "unload" else None
         yaw = draw(st.floats(-10.0, 10.0, allow_nan=False))
         waypoints.append(Waypoint(draw(st.text()), draw(finite), draw(finite), yaw, action, customer))
-    return Mission(robot=draw(st.integers(0, 99)), start=draw(st.text()), waypoints=tuple(waypoints))
+    departures = tuple(draw(st.lists(st.floats(0.0, 1e6), max_size=3)))
+    return Mission(
+        robot=draw(st.integers(0, 99)), start=draw(st.text()), waypoints=tuple(waypoints), departures=departures
+    )
 
 
 @settings(max_examples=200, deadline=None)
