@@ -77,9 +77,9 @@ def test_missions_json_and_ros_yaml() -> None:
     assert [w["node"] for w in waypoints] == ["D4", "D3", "D1", "depot"]
     assert [w["action"] for w in waypoints] == ["unload", "navigate", "unload", "finish"]
     text = mission_to_ros_yaml(missions[0])
-    assert text.startswith("robot: 0\nstart: depot\nframe_id: map\nposes:\n")
+    assert text.startswith("robot: 0\nstart: depot\nframe_id: map\ndepartures:\n- 0.0\nposes:\n")
     doc = yaml.safe_load(text)
-    assert list(doc) == ["robot", "start", "frame_id", "poses"]
+    assert list(doc) == ["robot", "start", "frame_id", "departures", "poses"]
     assert [p["seq"] for p in doc["poses"]] == list(range(len(waypoints)))
     for pose, w in zip(doc["poses"], waypoints, strict=True):
         assert list(pose) == ["seq", "header", "pose", "node", "action", "customer"]
