@@ -5,13 +5,21 @@ parcels: a site map whose shortest paths give the planner's travel times, missio
 from rccvrptw plans, a kinematic vehicle with pure pursuit, the vibration monitoring module
 (RANSAC ground plane, roughness, speed factor β), pedestrian prediction and classification
 with a vocalizer, the conveyor unloader, the calibration loop of the seed's field protocol,
-and the two field trials. ``robot_stack`` imports ``rccvrptw``, never the reverse.
+the two field trials (one trip, or the seed's conveyor with trips and reloads), and live
+re-planning in the closed loop. ``robot_stack`` imports ``rccvrptw``, never the reverse.
 """
 
 from robot_stack.calibration import calibrate_site, drive_every_edge
 from robot_stack.errors import MapError, RobotStackError, SimulationError, UnloaderError
-from robot_stack.map import Path, SiteMap, load_site_map
-from robot_stack.mission import Mission, Waypoint, build_missions, mission_to_ros_yaml, missions_to_json
+from robot_stack.map import Path, SiteMap, load_site_map, load_site_model
+from robot_stack.mission import (
+    Mission,
+    Waypoint,
+    build_missions,
+    mission_from_ros_yaml,
+    mission_to_ros_yaml,
+    missions_to_json,
+)
 from robot_stack.pedestrians import (
     SCENARIOS,
     ConstantVelocityPredictor,
@@ -22,11 +30,24 @@ from robot_stack.pedestrians import (
     Predictor,
     ScriptedWalker,
 )
+from robot_stack.replan import (
+    Order,
+    OrderArrivals,
+    Replanner,
+    ReplanPolicy,
+    ReplanScenario,
+    replan_instance,
+    run_replan_scenario,
+    run_replan_study,
+)
 from robot_stack.simulator import (
+    Disturbances,
     DriveLog,
     Execution,
+    RobotState,
     ScenarioResult,
     SimulationConfig,
+    TravelTimes,
     drive,
     drive_rng,
     execute_missions,
@@ -43,24 +64,32 @@ __all__ = [
     "ConstantVelocityPredictor",
     "Conveyor",
     "ConveyorParams",
+    "Disturbances",
     "DriveLog",
     "Execution",
     "FieldTrialResult",
     "GoalSeekingWalker",
     "MapError",
     "Mission",
+    "Order",
+    "OrderArrivals",
     "Parcel",
     "Path",
     "PedestrianClassifier",
     "PedestrianModule",
     "PedestrianScenario",
     "Predictor",
+    "ReplanPolicy",
+    "ReplanScenario",
+    "Replanner",
     "RobotStackError",
+    "RobotState",
     "ScenarioResult",
     "ScriptedWalker",
     "SimulationConfig",
     "SimulationError",
     "SiteMap",
+    "TravelTimes",
     "UnloaderError",
     "VMMParams",
     "VMMTrialResult",
@@ -78,9 +107,14 @@ __all__ = [
     "execute_missions",
     "fit_plane_ransac",
     "load_site_map",
+    "load_site_model",
+    "mission_from_ros_yaml",
     "mission_to_ros_yaml",
     "missions_to_json",
+    "replan_instance",
     "run_field_trial",
     "run_pedestrian_scenario",
+    "run_replan_scenario",
+    "run_replan_study",
     "run_vmm_trial",
 ]

@@ -3,13 +3,18 @@
 Each route ``depot → c1 → … → cm`` becomes the waypoints of the shortest drivable paths
 between consecutive stops: intermediate map nodes are ``navigate`` goals, every customer is an
 ``unload`` goal, and the robot ends with a ``finish`` goal back at the depot (the return is
-not part of the plan's objective, but the robot has to come home). Missions export to JSON
-and to a ROS-style YAML list of poses (``geometry_msgs/PoseStamped`` fields) without any ROS
-dependency.
+not part of the plan's objective, but the robot has to come home). A vehicle making several
+trips gets one mission: its trips in order, each but the first preceded by a ``reload`` goal
+at the depot, where the conveyor is loaded for the next trip and the robot waits for the
+trip's planned departure (:attr:`Mission.departures`). A re-planned robot's mission starts
+where the robot stands (``origins``). Missions export to JSON and to a ROS-style YAML list of
+poses (``geometry_msgs/PoseStamped`` fields) without any ROS dependency; the YAML is written
+and read back (:func:`mission_from_ros_yaml`) with PyYAML, part of the ``robot`` extra.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -17,13 +22,28 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from rccvrptw import ProblemData, Solution
-from robot_stack.errors import MapError
+from pydantic import Field, StrictInt, StrictStr, ValidationError
+
+from rccvrptw import ProblemData, Solution, evaluate
+from robot_stack.errors import MapError, RobotStackError
 from robot_stack.map import SiteMap
+from robot_stack.validation import Number, StrictModel, join_problems, validation_problems
 
-__all__ = ["Leg", "Mission", "Waypoint", "build_missions", "mission_to_ros_yaml", "missions_to_json"]
+__all__ = [
+    "PLANAR_TOLERANCE",
+    "Leg",
+    "Mission",
+    "Waypoint",
+    "build_missions",
+    "mission_from_ros_yaml",
+    "mission_to_ros_yaml",
+    "missions_to_json",
+]
 
-Action = Literal["navigate", "unload", "finish"]
+Action = Literal["navigate", "unload", "reload", "finish"]
+
+#: Actions that end a leg (a stop of the mission).
+STOP_ACTIONS = ("unload", "reload", "finish")
 
 
 @dataclass(frozen=True)
@@ -51,36 +71,65 @@ class Waypoint:
 
 @dataclass(frozen=True)
 class Leg:
-    """The drive between two stops of a mission."""
+    """The drive between two stops of a mission, and what the robot does at its end."""
 
     origin: str
     destination: str
     nodes: tuple[str, ...]
     customer: int | None
+    action: Action = "unload"
 
 
 @dataclass(frozen=True)
 class Mission:
-    """One robot's mission: its start node and its ordered waypoints."""
+    """One robot's mission: its start node, its ordered waypoints and when each trip leaves.
+
+    Attributes
+    ----------
+    robot
+        The vehicle index.
+    start
+        Map node the mission starts from (the depot, or where a re-planned robot stands).
+    waypoints
+        Navigation goals in order; ``reload`` goals split the trips.
+    departures
+        The planned (promised) departure of every trip: the robot leaves the depot, or its
+        start, no earlier (empty: leave at once).
+    """
 
     robot: int
     start: str
     waypoints: tuple[Waypoint, ...]
+    departures: tuple[float, ...] = ()
 
     @property
     def customers(self) -> list[int]:
         """Customers served, in order (planner labels)."""
         return [w.customer for w in self.waypoints if w.action == "unload" and w.customer is not None]
 
+    @property
+    def trips(self) -> list[list[int]]:
+        """The customers of every trip, in order (the conveyor's load of each trip)."""
+        out: list[list[int]] = [[]]
+        for w in self.waypoints:
+            if w.action == "reload":
+                out.append([])
+            elif w.action == "unload" and w.customer is not None:
+                out[-1].append(w.customer)
+        return [t for t in out if t]
+
     def legs(self) -> list[Leg]:
-        """The drives between stops (depot, customers, and home)."""
+        """The drives between stops (depot, customers, reloads and home)."""
         out: list[Leg] = []
         nodes = [self.start]
         origin = self.start
         for w in self.waypoints:
-            nodes.append(w.node)
-            if w.action in ("unload", "finish"):
-                out.append(Leg(origin, w.node, tuple(nodes), w.customer))
+            if w.node != nodes[-1]:
+                nodes.append(w.node)
+            if w.action in STOP_ACTIONS:
+                if len(nodes) == 1:  # two stops at the same node
+                    nodes.append(w.node)
+                out.append(Leg(origin, w.node, tuple(nodes), w.customer, w.action))
                 origin = w.node
                 nodes = [w.node]
         return out
@@ -91,14 +140,28 @@ class Mission:
             "robot": self.robot,
             "start": self.start,
             "customers": self.customers,
+            "trips": self.trips,
+            "departures": list(self.departures),
             "waypoints": [w.to_dict() for w in self.waypoints],
         }
 
 
 def build_missions(
-    site: SiteMap, data: ProblemData, solution: Solution, *, nodes: Sequence[str] | None = None
+    site: SiteMap,
+    data: ProblemData,
+    solution: Solution,
+    *,
+    nodes: Sequence[str] | None = None,
+    origins: Sequence[str | None] | None = None,
 ) -> list[Mission]:
     """Turn a plan into one mission per used robot.
+
+    A plan without vehicle indices (one trip per route, today's problem) gives one mission
+    per route, robot ``k`` driving route ``k``. A plan that says which vehicle drives each
+    route (:class:`~rccvrptw.Solution` with ``vehicles``, e.g. trips) gives one mission per
+    vehicle with trips: its trips in order, a ``reload`` goal at the depot between two trips,
+    ``finish`` at the end. A vehicle that starts away from the depot with nothing on board
+    first drives back and reloads (as the instance's semantics say).
 
     Parameters
     ----------
@@ -110,12 +173,17 @@ def build_missions(
     solution
         The plan, with internal customer indices as returned by :func:`rccvrptw.solve`.
     nodes
-        Optional map node name of every instance node (index 0 = depot).
+        Optional map node name of every instance node (index 0 = depot), e.g. when several
+        orders share a delivery node.
+    origins
+        Map node each vehicle starts from (``None``: the depot); needed for vehicles that
+        start away from the depot (``data.starts``).
 
     Returns
     -------
     list of Mission
-        In route order; waypoint customers carry the instance's labels.
+        In route order (by vehicle for plans with vehicles); waypoint customers carry the
+        instance's labels; ``departures`` are the plan's promised departures of the trips.
     """
     assert data.node_ids is not None
     if nodes is None:
@@ -125,25 +193,61 @@ def build_missions(
         if len(names) != data.num_customers + 1:
             raise MapError(f"nodes: expected {data.num_customers + 1} map nodes (depot + customers), got {len(names)}")
     depot = names[0]
+    k_max = data.num_vehicles
+    starts = list(origins) if origins is not None else [None] * k_max
+    if len(starts) != k_max:
+        raise MapError(f"origins: expected one start node per vehicle ({k_max}), got {len(starts)}")
+    for v, st in enumerate(data.starts):
+        if not st.at_depot and starts[v] is None:
+            raise MapError(f"origins: vehicle {v} starts away from the depot; give its map node")
+    plan = evaluate(data, solution)
+    if solution.vehicles is None:
+        tours = [[route] for route in solution.routes]
+        robots = list(range(len(tours)))
+        departures = [[float(r.departure)] for r in plan.routes]
+    else:
+        by_vehicle = solution.tours(k_max)
+        robots = [v for v in range(k_max) if by_vehicle[v]]
+        tours = [by_vehicle[v] for v in robots]
+        leave: dict[int, list[float]] = {}
+        for r in plan.routes:
+            leave.setdefault(r.vehicle, []).append(float(r.departure))
+        departures = [leave[v] for v in robots]
     missions: list[Mission] = []
-    for k, route in enumerate(solution.routes):
-        waypoints: list[Waypoint] = []
-        prev = depot
-        stops = [(names[c], data.label(c)) for c in route] + [(depot, None)]
-        for stop, label in stops:
-            walk = site.shortest_path(prev, stop)
-            for a, b in itertools.pairwise(walk):
-                ax, ay = site.position(a)
-                bx, by = site.position(b)
-                yaw = math.atan2(by - ay, bx - ax)
-                if b != stop:
-                    action: Action = "navigate"
-                else:
-                    action = "finish" if label is None else "unload"
-                waypoints.append(Waypoint(b, bx, by, yaw, action, label if b == stop else None))
-            prev = stop
-        missions.append(Mission(robot=k, start=depot, waypoints=tuple(waypoints)))
+    for robot, trips, times in zip(robots, tours, departures):
+        origin = depot if solution.vehicles is None else (starts[robot] or depot)
+        start = data.starts[robot] if solution.vehicles is not None else None
+        stops: list[tuple[str, int | None, Action]] = []
+        if start is not None and not start.at_depot and not start.onboard:
+            stops.append((depot, None, "reload"))
+        for t, trip in enumerate(trips):
+            if t > 0:
+                stops.append((depot, None, "reload"))
+            stops += [(names[c], data.label(c), "unload") for c in trip]
+        stops.append((depot, None, "finish"))
+        waypoints = _waypoints(site, origin, stops)
+        missions.append(Mission(robot=robot, start=origin, waypoints=tuple(waypoints), departures=tuple(times)))
     return missions
+
+
+def _waypoints(site: SiteMap, origin: str, stops: Sequence[tuple[str, int | None, Action]]) -> list[Waypoint]:
+    """The navigation goals along the shortest paths through ``stops`` (node, customer, action)."""
+    waypoints: list[Waypoint] = []
+    prev = origin
+    yaw = 0.0
+    for stop, label, act in stops:
+        walk = site.shortest_path(prev, stop)
+        if len(walk) == 1:  # another stop at the same node
+            x, y = site.position(stop)
+            waypoints.append(Waypoint(stop, x, y, yaw, act, label))
+        for a, b in itertools.pairwise(walk):
+            ax, ay = site.position(a)
+            bx, by = site.position(b)
+            yaw = math.atan2(by - ay, bx - ax)
+            action: Action = act if b == stop else "navigate"
+            waypoints.append(Waypoint(b, bx, by, yaw, action, label if b == stop else None))
+        prev = stop
+    return waypoints
 
 
 def missions_to_json(missions: Sequence[Mission], *, indent: int | None = 2) -> str:
@@ -151,25 +255,204 @@ def missions_to_json(missions: Sequence[Mission], *, indent: int | None = 2) -> 
     return json.dumps({"missions": [m.to_dict() for m in missions]}, indent=indent) + "\n"
 
 
+#: Tolerance of the planar checks: ``position.z`` and the quaternion's ``x`` and ``y`` (over its norm).
+PLANAR_TOLERANCE = 1e-9
+
+_INSTALL_HINT = 'robot_stack needs PyYAML for ROS-style YAML missions: pip install "rccvrptw[robot]"'
+
+
+def _yaml() -> Any:
+    """The PyYAML module, imported when a YAML function is called (the ``robot`` extra)."""
+    try:
+        import yaml
+    except ModuleNotFoundError as exc:
+        raise ModuleNotFoundError(_INSTALL_HINT, name=exc.name) from exc
+    return yaml
+
+
+#: Unicode line breaks that PyYAML's single-quoted style does not read back (NEL becomes a space).
+_LINE_BREAKS = frozenset("\x85\u2028\u2029")
+
+
+@functools.cache
+def _dumper() -> Any:
+    """PyYAML's safe dumper, writing strings with a Unicode line break double-quoted (escaped)."""
+    yaml = _yaml()
+    dumper: Any = type("MissionDumper", (yaml.SafeDumper,), {})
+
+    def represent_str(representer: Any, data: str) -> Any:
+        style = '"' if _LINE_BREAKS.intersection(data) else None
+        return representer.represent_scalar("tag:yaml.org,2002:str", data, style=style)
+
+    dumper.add_representer(str, represent_str)
+    return dumper
+
+
+def _ros_document(mission: Mission, frame_id: str) -> dict[str, Any]:
+    poses = []
+    for k, w in enumerate(mission.waypoints):
+        poses.append(
+            {
+                "seq": k,
+                "header": {"frame_id": frame_id},
+                "pose": {
+                    "position": {"x": float(w.x), "y": float(w.y), "z": 0.0},
+                    "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(w.yaw / 2.0), "w": math.cos(w.yaw / 2.0)},
+                },
+                "node": str(w.node),
+                "action": str(w.action),
+                "customer": None if w.customer is None else int(w.customer),
+            }
+        )
+    doc: dict[str, Any] = {"robot": int(mission.robot), "start": str(mission.start), "frame_id": frame_id}
+    if mission.departures:  # when each trip leaves (several trips, or a re-planned robot)
+        doc["departures"] = [float(t) for t in mission.departures]
+    doc["poses"] = poses
+    return doc
+
+
 def mission_to_ros_yaml(mission: Mission, *, frame_id: str = "map") -> str:
     """A ROS-style YAML list of poses (``geometry_msgs/PoseStamped`` layout) for one mission.
 
-    The yaw becomes a quaternion about ``z``; the action and customer travel as extra keys
-    a mission executor can read. Plain text, no YAML library needed.
+    The document has the keys ``robot``, ``start`` (the node the robot leaves from),
+    ``frame_id``, ``departures`` (when each trip leaves, for a mission with several trips or
+    a re-planned robot) and ``poses``; each pose has ``seq``, ``header.frame_id``,
+    ``pose.position`` ``{x, y, z}`` and ``pose.orientation`` ``{x, y, z, w}`` (the yaw as a
+    quaternion about ``z``), and the extra keys ``node``, ``action`` and ``customer`` a
+    mission executor can read. It is written by PyYAML's safe dumper (block style, keys in that
+    order, Unicode as is), so any node name is quoted as needed and reads back as the same
+    string; numbers are written in full (shortest round-trip form), so positions and yaws come
+    back to rounding. :func:`mission_from_ros_yaml` reads it back.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        Without PyYAML (``pip install "rccvrptw[robot]"``).
     """
-    lines = [f"robot: {mission.robot}", f"frame_id: {frame_id}", "poses:"]
-    for k, w in enumerate(mission.waypoints):
-        qz, qw = math.sin(w.yaw / 2.0), math.cos(w.yaw / 2.0)
-        customer = "null" if w.customer is None else str(w.customer)
-        lines += [
-            f"  - seq: {k}",
-            "    header:",
-            f"      frame_id: {frame_id}",
-            "    pose:",
-            f"      position: {{x: {w.x:.3f}, y: {w.y:.3f}, z: 0.0}}",
-            f"      orientation: {{x: 0.0, y: 0.0, z: {qz:.6f}, w: {qw:.6f}}}",
-            f"    node: {w.node}",
-            f"    action: {w.action}",
-            f"    customer: {customer}",
-        ]
-    return "\n".join(lines) + "\n"
+    text: str = _yaml().dump(
+        _ros_document(mission, frame_id),
+        Dumper=_dumper(),
+        default_flow_style=False,
+        sort_keys=False,
+        allow_unicode=True,
+        width=2**31 - 1,  # never fold a long node name across lines
+    )
+    return text
+
+
+class _Position(StrictModel):
+    x: Number
+    y: Number
+    z: Number
+
+
+class _Orientation(StrictModel):
+    x: Number
+    y: Number
+    z: Number
+    w: Number
+
+
+class _Pose(StrictModel):
+    position: _Position
+    orientation: _Orientation
+
+
+class _Header(StrictModel):
+    frame_id: StrictStr
+
+
+class _PoseStamped(StrictModel):
+    seq: StrictInt
+    header: _Header
+    pose: _Pose
+    node: StrictStr
+    action: Action
+    customer: StrictInt | None
+
+
+class _MissionDocument(StrictModel):
+    robot: StrictInt = Field(ge=0)
+    start: StrictStr | None = None
+    frame_id: StrictStr
+    departures: list[Number] = Field(default_factory=list)
+    poses: list[_PoseStamped]
+
+
+def _pose_problems(k: int, pose: _PoseStamped, frame_id: str) -> list[str]:
+    where = f"poses[{k}]"
+    out = []
+    if pose.seq != k:
+        out.append(f"{where}.seq: expected {k} (poses in order), got {pose.seq}")
+    if pose.header.frame_id != frame_id:
+        frame = pose.header.frame_id
+        out.append(f"{where}.header.frame_id: {frame!r} differs from the mission's frame_id {frame_id!r}")
+    if abs(pose.pose.position.z) > PLANAR_TOLERANCE:
+        out.append(f"{where}.pose.position.z: missions are planar; expected 0, got {pose.pose.position.z!r}")
+    q = pose.pose.orientation
+    norm = math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)
+    if norm == 0:
+        out.append(f"{where}.pose.orientation: the quaternion is zero; a yaw θ is (0, 0, sin θ/2, cos θ/2)")
+    elif max(abs(q.x), abs(q.y)) > PLANAR_TOLERANCE * norm:
+        out.append(f"{where}.pose.orientation: missions are planar (a rotation about z); x and y must be 0")
+    if (pose.action == "unload") != (pose.customer is not None):
+        need = "an integer customer" if pose.action == "unload" else "customer: null"
+        out.append(f"{where}.customer: an {pose.action!r} goal needs {need}, got {pose.customer!r}")
+    return out
+
+
+def mission_from_ros_yaml(text: str, *, source: str = "<text>") -> Mission:
+    """Read a mission written by :func:`mission_to_ros_yaml`.
+
+    The yaw is reconstructed from the quaternion, in ``[-π, π]`` (the written yaw up to rounding
+    and multiples of 2π). A document without ``start`` (written before that key existed)
+    starts where its final ``finish`` goal ends.
+
+    Parameters
+    ----------
+    text
+        The YAML document.
+    source
+        Its name, for messages.
+
+    Raises
+    ------
+    RobotStackError
+        When the text is not YAML or does not have the layout above; the one-line message names
+        ``source``, the pose index and the field, e.g. ``poses[2].pose.position.x: ...``.
+    ModuleNotFoundError
+        Without PyYAML (``pip install "rccvrptw[robot]"``).
+    """
+    yaml = _yaml()
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = "" if mark is None else f", line {mark.line + 1}"
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise RobotStackError(f"{source}{line}: invalid YAML ({problem})") from None
+    if not isinstance(raw, dict):
+        raise RobotStackError(f"{source}: expected a YAML mapping with robot, frame_id and poses")
+    try:
+        doc = _MissionDocument.model_validate(raw)
+    except ValidationError as exc:
+        raise RobotStackError(f"{source}: {join_problems(validation_problems(exc, root='mission'))}") from None
+    problems = [p for k, pose in enumerate(doc.poses) for p in _pose_problems(k, pose, doc.frame_id)]
+    start = doc.start
+    if start is None:
+        if doc.poses and doc.poses[-1].action == "finish":
+            start = doc.poses[-1].node
+        else:
+            problems.append("start: missing, and the last pose is no 'finish' goal to tell it; add 'start: <node>'")
+    if problems:
+        raise RobotStackError(f"{source}: {join_problems(problems)}")
+    assert start is not None
+    waypoints = []
+    for pose in doc.poses:
+        q = pose.pose.orientation
+        yaw = math.atan2(2.0 * q.w * q.z, q.w * q.w - q.z * q.z)
+        p = pose.pose.position
+        waypoints.append(Waypoint(pose.node, p.x, p.y, yaw, pose.action, pose.customer))
+    return Mission(
+        robot=doc.robot, start=start, waypoints=tuple(waypoints), departures=tuple(float(t) for t in doc.departures)
+    )
