@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 import rccvrptw as rc
 from rccvrptw import InputError, Objective, ProblemData, Solution, evaluate
+from rccvrptw.enumeration import solve_enumerate
 from rccvrptw.methods import get_method
 from rccvrptw.milp import FORMULATIONS, MilpParams, build_model, solve_milp
 from rccvrptw.problem import VehicleStart
@@ -351,3 +352,31 @@ def test_delayed_departures_stay_with_the_strong_model(line3: ProblemData) -> No
     with pytest.raises(InputError, match=r"formulation 'trips'.*delayed.*formulation='strong'"):
         solve_milp(data, TRIPS)
     assert solve_milp(data).formulation == "strong"
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    data=instances(
+        min_customers=3,
+        max_customers=6,
+        max_vehicles=2,
+        uncertainty=("nominal", "box", "budget"),
+        return_to_depot=None,
+        trips=True,
+        starts=True,
+    ),
+    objective=st.sampled_from(OBJECTIVES),
+)
+def test_trips_equal_enumeration(data: ProblemData, objective: Objective) -> None:
+    """The library's own strategies (trips, shifts, starts) up to 6 customers: enumeration's optimum."""
+    data = data.replace(objective=objective)
+    _agrees_with(solve_enumerate(data), solve_milp(data, TRIPS, time_limit=120))
+
+
+def _agrees_with(exact: Result, res: Result) -> None:
+    if exact.status == "infeasible":
+        assert res.status == "infeasible", res.message
+        return
+    assert exact.status == "optimal"
+    assert res.status == "optimal", res.message
+    assert res.objective == pytest.approx(exact.objective, rel=1e-6, abs=1e-6)
