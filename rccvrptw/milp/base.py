@@ -318,9 +318,10 @@ def solve_built(
 def _no_plan_result(raw: RawSolve, time_limit: float | None, common: dict[str, Any]) -> Result:
     """The solver stopped without a plan and no MIP start stands in: infeasible, no solution or an error."""
     status: Status = raw.status if raw.status in ("infeasible", "no_solution", "error") else "no_solution"
+    data = common["data"]
+    rules = "every window and capacity" if data.is_single_wave else "every window, capacity, trip limit and shift"
     msg = {
-        "infeasible": "the solver proved that no plan meets every window and capacity"
-        + common["data"].objective.limits_note(),
+        "infeasible": f"the solver proved that no plan meets {rules}" + data.objective.limits_note(),
         "no_solution": "stopped without finding a feasible plan"
         + (f" (time limit {time_limit:g} s)" if time_limit is not None else ""),
         "error": f"solver error: {raw.message}",

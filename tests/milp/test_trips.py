@@ -278,7 +278,7 @@ def test_too_few_trips_is_infeasible() -> None:
     data = ProblemData.from_coordinates(pts, ready=[0] * 4, due=[100] * 4, capacity=1, vehicles=1, max_trips=2)
     res = solve_milp(data, TRIPS)
     assert res.status == "infeasible" and res.solution is None
-    assert "no plan" in res.message
+    assert "no plan meets every window, capacity, trip limit and shift" in res.message
     three = solve_milp(data.replace(max_trips=3), TRIPS)
     assert three.status == "optimal" and len(three.solution.routes) == 3
     assert three.objective == pytest.approx(_brute_force(data.replace(max_trips=3))[0])
