@@ -324,10 +324,11 @@ def test_default_formulation_follows_the_data() -> None:
     data = _second_wave()
     assert MilpParams().formulation == "auto"
     assert "trips" in FORMULATIONS
-    assert rc.solve(data, "milp", time_limit=60).formulation == "trips"
+    # no warm start: the default one comes from HGS, another layer's business
+    assert rc.solve(data, "milp", time_limit=60, warm_start="none").formulation == "trips"
     for name in ("strong", "seed", "strong-bigm", "strong-pos", "strong-plain"):
         with pytest.raises(InputError, match=r"one trip per vehicle.*formulation='trips'"):
-            rc.solve(data, "milp", formulation=name)
+            rc.solve(data, "milp", formulation=name, warm_start="none")
         with pytest.raises(InputError, match="formulation='trips'"):
             build_model(data, name)
 
@@ -341,7 +342,7 @@ def test_auto_chooses_the_trips_milp_and_says_why() -> None:
         rc.solve(data, "bp")
     method, why = choose_method(data)
     assert method == "milp" and why.startswith("trips MILP") and "branch-and-price" in why
-    res = rc.solve(data)
+    res = rc.solve(data, warm_start="none")
     assert res.method == "milp" and res.formulation == "trips" and res.status == "optimal"
     assert "auto chose trips MILP" in res.message
 
