@@ -39,10 +39,12 @@ its arcs, with a chain of copies per vehicle and the same number of binaries. Th
 ``Σ_j priority_j l[j,G]``; distance the nominal arcs driven (the first arc from a free start on
 its own nominal row), the return of a trip followed by another through ``rd[s] ≥ Σ_i d̄_i0
 x[s,i,0] − M (1 − u[v,t+1])``, every return with ``return_to_depot``; idle time and duration by
-the telescoping sums of the strong model per trip, ``Σ_j z_j − Σ_s D[s] − …`` with ``z_j`` the
-last nominal start of a trip (the nominal starts are layer 0 of ``l`` for nominal data and a
-budget, variables ``sn`` of their own on ``d̄`` for a box). Term limits are rows on the same
-expressions.
+the telescoping sums of the strong model per trip, ``z[s] − D[s] − …`` with ``z[s]`` the trip's
+last nominal start (the nominal starts are layer 0 of ``l`` for nominal data and a budget,
+variables ``sn`` of their own on ``d̄`` for a box), and the cut that every trip waits at least 0
+(the telescoped expression is exact at integer points only). A trip also takes at least its
+driving and service, ``R[s] ≥ D[s] + Σ (srv_i + d_ij) x[s,i,j]`` (a cut). Term limits are rows
+on the same expressions.
 
 **Exactness.** For fixed arcs every time variable is only bounded from below, and the true
 schedule (the earliest one) is feasible and below every feasible point; latency, distance and
