@@ -77,7 +77,7 @@ import numpy as np
 import pyomo.environ as pyo
 from pyomo.common.collections import ComponentMap
 
-from rccvrptw.errors import EvaluationMismatchError
+from rccvrptw.errors import EvaluationMismatchError, InputError
 from rccvrptw.evaluate import Solution, assign_vehicles
 from rccvrptw.milp.base import BuiltModel, model_size
 from rccvrptw.objective import TERMS
@@ -217,8 +217,6 @@ def build_trips_model(data: ProblemData) -> BuiltModel:
     InputError
         For delayed departures (:func:`trips_supports`).
     """
-    from rccvrptw.errors import InputError
-
     reason = trips_supports(data)
     if reason is not None:
         raise InputError(reason)
