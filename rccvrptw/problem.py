@@ -149,6 +149,15 @@ class VehicleStart:
                     raise InputError(f"start: {name} must be a vector of finite numbers >= 0 (one per node)")
                 object.__setattr__(self, name, _readonly(arr))
 
+    @classmethod
+    def at_node(cls, data: ProblemData, node: int, time: float = 0.0, onboard: Sequence[int] = ()) -> VehicleStart:
+        """A start at node ``node`` of ``data`` (internal index; 0 is the depot), with its rows of ``d̄`` and ``ε``."""
+        if not 0 <= int(node) <= data.num_customers:
+            raise InputError(f"start: node {node} is not a node of {data.name!r} (valid: 0..{data.num_customers})")
+        if int(node) == 0:
+            return cls(time, onboard=onboard)
+        return cls(time, data.travel_time[int(node)], data.deviation[int(node)], onboard)
+
     @property
     def at_depot(self) -> bool:
         """Whether the vehicle starts at the depot."""

@@ -80,6 +80,18 @@ def test_a_free_start_with_parcels_on_board() -> None:
     assert any("not delivered on its first trip" in r for r in ev.reasons)
 
 
+def test_a_start_at_a_node_uses_its_rows() -> None:
+    data = _line(2, epsilon=1.0, capacity=2)
+    start = VehicleStart.at_node(data, 2, 7.0, onboard=(1,))
+    assert start.travel_time is not None and start.travel_time.tolist() == data.travel_time[2].tolist()
+    assert start.deviation is not None and start.deviation.tolist() == data.deviation[2].tolist()
+    assert VehicleStart.at_node(data, 0, 3.0).at_depot
+    with pytest.raises(InputError, match="not a node"):
+        VehicleStart.at_node(data, 5)
+    ev = evaluate(data.replace(starts=[start]), Solution([[1]], [0]))
+    assert ev.routes[0].service_start.tolist() == [7.0 + 10.0 + 1.0]
+
+
 def test_an_empty_vehicle_away_from_the_depot_drives_back_and_reloads() -> None:
     start = VehicleStart(time=50.0, travel_time=np.array([5.0, 3.0, 13.0]))
     data = _line(2, capacity=2, reload_time=4.0, epsilon=1.0, starts=[start])

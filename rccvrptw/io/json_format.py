@@ -198,9 +198,10 @@ class InstanceModel(BaseModel):
 def _start(data: ProblemData, model: StartModel) -> VehicleStart:
     """The :class:`VehicleStart` of a start in the file (node ids resolved against ``data``)."""
     onboard = tuple(data.index_of(c) for c in model.onboard)
-    if model.at is not None and model.at != data.label(0):
-        i = data.index_of(model.at)
-        return VehicleStart(model.time, data.travel_time[i], data.deviation[i], onboard)
+    if model.at is not None:
+        return VehicleStart.at_node(
+            data, 0 if model.at == data.label(0) else data.index_of(model.at), model.time, onboard
+        )
     if model.travel_time is None:
         return VehicleStart(model.time, onboard=onboard)
     rows = [None if r is None else np.asarray(r, dtype=float) for r in (model.travel_time, model.epsilon)]
