@@ -57,9 +57,10 @@ WARM_STARTS = ("auto", "construct", "hgs", "none")
 def choose_method(data: ProblemData) -> tuple[str, str]:
     """The method ``auto`` uses for ``data``, and why.
 
-    Branch-and-price where it applies (nominal and box sets), the strong MILP where only it
-    does (a budget set), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic
-    search beyond, with a time limit. Each method's ``supports`` decides what it honours (an
+    Branch-and-price where it applies (nominal, box and budget sets, departures at 0), the
+    strong MILP where only it does (what ``bp``'s ``supports`` refuses, e.g. delayed
+    departures), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic search
+    beyond, with a time limit. Each method's ``supports`` decides what it honours (an
     objective, an uncertainty set); beyond the exact methods' size an instance the genetic
     search cannot take is an :class:`InputError` saying why.
     """

@@ -23,15 +23,19 @@ def test_every_method_is_registered_with_frozen_params(line3: ProblemData) -> No
         assert method.supports(line3) is None
 
 
-def test_auto_uses_branch_and_price_then_milp_for_budgets(rc_207_4: ProblemData) -> None:
-    """auto proves nominal and box instances by bp and budget ones by the strong MILP."""
+def test_auto_uses_branch_and_price_for_every_set(rc_207_4: ProblemData) -> None:
+    """auto proves nominal, box and budget instances by bp; the strong MILP agrees on the budget."""
     res = solve(rc_207_4)
     assert res.method == "bp" and res.status == "optimal"
     assert isinstance(res.info, BpInfo)
-    assert choose_method(rc_207_4.replace(epsilon=5, budget=2))[0] == "milp"
-    res = solve(rc_207_4.replace(epsilon=5, budget=2), time_limit=60)
-    assert res.method == "milp" and res.status == "optimal" and isinstance(res.info, MilpInfo)
-    assert res.objective == pytest.approx(solve(rc_207_4.replace(epsilon=5, budget=2), "enumerate").objective)
+    budget = rc_207_4.replace(epsilon=5, budget=2)
+    assert choose_method(budget)[0] == "bp"
+    res = solve(budget, time_limit=60)
+    assert res.method == "bp" and res.status == "optimal" and isinstance(res.info, BpInfo)
+    assert res.objective == pytest.approx(solve(budget, "enumerate").objective)
+    milp = solve(budget, "milp", time_limit=60)
+    assert milp.status == "optimal" and isinstance(milp.info, MilpInfo)
+    assert milp.objective == pytest.approx(res.objective)
 
 
 def test_auto_runs_the_heuristic_beyond_the_exact_limit() -> None:
@@ -84,10 +88,12 @@ def test_stop_and_initial_plans_only_where_they_apply(line3: ProblemData) -> Non
     assert res.is_feasible()
 
 
-def test_unsupported_set_is_refused_with_the_alternative(rc_207_4: ProblemData) -> None:
-    """Branch-and-price refuses a budget set and names the method that handles it."""
-    with pytest.raises(InputError, match="method='milp'"):
-        solve(rc_207_4.replace(epsilon=5, budget=1), "bp")
+def test_unsupported_objective_is_refused_with_the_alternative(rc_207_4: ProblemData) -> None:
+    """Branch-and-price refuses delayed departures and names the method that handles them."""
+    from rccvrptw.objective import Objective
+
+    with pytest.raises(InputError, match="method='enumerate'"):
+        solve(rc_207_4.replace(objective=Objective(latency=1, idle=1, delayed_departure=True)), "bp")
 
 
 def test_warm_start_is_resolved_and_reported(rc_207_4: ProblemData) -> None:

@@ -3,7 +3,8 @@ r"""Branch-and-price on the route-based set-partitioning model (``method="bp"``)
 Master problem over routes ``r`` (columns), ``λ_r ≥ 0``, ``c_r`` the route's objective leaving
 the depot at 0 (:func:`rccvrptw.bp.costs.route_cost`): for the seed's objective its worst-case
 latency (:func:`rccvrptw.schedule.route_latency` on the ``"worst"`` tables: the nominal
-schedule, or a box's schedule on ``d̄ + ε``), otherwise the weighted sum of its
+schedule, a box's schedule on ``d̄ + ε``, or the top layer of a budget's layered recursion),
+otherwise the weighted sum of its
 priority-weighted worst-case latency and its nominal idle time, distance and duration, which
 is additive over routes like every term of :class:`~rccvrptw.objective.Objective`::
 
@@ -20,7 +21,9 @@ later, not earlier. One artificial column per customer row (cost above any plan'
 
 Pricing (:mod:`rccvrptw.bp.pricing`): routes of negative reduced cost
 ``c_r − Σ_{i∈r} π_i − Σ_t μ_t [q_r > c_(t+1)]`` by forward labelling with ng-route memory;
-first with a heuristic dominance, then exact; with a weighted objective a label also carries
+first with a heuristic dominance, then exact. A label carries its departure on every layer of
+the schedule (one for nominal and box sets, ``G + 1`` for a budget ``Γ``, ``G = min(Γ, n +
+1)``) and dominates only when no later on each; with a weighted objective it also carries
 its nominal time, and the dominance allows for the idle time and duration it may still
 cost. The LP bound with ng-routes is valid; an
 integer solution uses only elementary routes (a repeated customer would cover its row twice).
@@ -34,9 +37,10 @@ explored best bound first; the incumbent comes from the initial plan, integral n
 the restricted master solved as a MIP over the columns generated (HiGHS). The returned plan
 is re-checked by the evaluator (:func:`rccvrptw.evaluate.verified`).
 
-Budget uncertainty (``Γ ≥ 1``) is refused: a route's worst case is then not one schedule, so
-neither the column costs nor the labels apply; ``method="milp"`` solves it. Delayed departures
-(``objective.delayed_departure``) are refused too: every route leaves the depot at 0 here.
+Every uncertainty set is solved: nominal, box, and a budget ``Γ ≥ 1``, whose worst case per
+route is the layered recursion of :mod:`rccvrptw.schedule` (the labels carry its layers).
+Delayed departures (``objective.delayed_departure``) are refused: every route leaves the
+depot at 0 here.
 
 References
 ----------
@@ -63,5 +67,5 @@ METHOD = Method(
     exact=True,
     accepts_stop=False,
     accepts_initial_solution=True,
-    description="branch-and-price on routes (exact; nominal and box uncertainty, any objective, departures at 0)",
+    description="branch-and-price on routes (exact; nominal, box and budget sets, any objective, departures at 0)",
 )

@@ -5,9 +5,10 @@ A column's cost is the evaluator's route objective at departure 0
 :func:`route_cost` compute it with the same floats, in the same order. With the seed's
 objective (``data.latency_only``) it is the worst-case latency of
 :func:`rccvrptw.schedule.route_latency`, unchanged. Otherwise, for a route
-``0 → v_1 → … → v_m`` with worst-case starts ``W_k`` (the ``"worst"`` tables: ``d̄`` or a
-box's ``d̄ + ε``) and nominal starts ``N_k`` on ``d̄`` (both leaving the depot at 0, the
-nominal schedule being the evaluator's layer 0)::
+``0 → v_1 → … → v_m`` with worst-case starts ``W_k`` (the top layer of the ``"worst"``
+tables: ``d̄``, a box's ``d̄ + ε``, or a budget's layered recursion) and nominal starts
+``N_k`` on ``d̄`` (both leaving the depot at 0, the nominal schedule being the evaluator's
+layer 0, and a budget's layer 0 in the ``"worst"`` view too)::
 
     cost = Σ_k [ w_lat·p_k·W_k + w_idle·(N_k − a_k) + w_dist·d̄(v_{k−1}, v_k) ]      (per stop)
          + w_dist·b + w_dur·(N_m + s_m + b)                                        (closing)
@@ -34,7 +35,7 @@ from numpy.typing import NDArray
 
 from rccvrptw.objective import TERMS
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import TOLERANCE, Tables, leg, route_latency
+from rccvrptw.schedule import TOLERANCE, Tables, depart, extend, leg, return_lateness, route_latency
 
 __all__ = ["RouteCosts", "closing_cost", "plan_upper_bound", "route_cost", "route_costs", "term_costs", "with_prices"]
 
@@ -131,24 +132,30 @@ def closing_cost(tab: Tables, costs: RouteCosts, last: int, nominal_leave: float
 def route_cost(tab: Tables, costs: RouteCosts, route: Sequence[int], capacity: float = math.inf) -> float:
     """A route's cost as a column (``inf`` when it misses a window, the return or ``capacity``).
 
-    ``tab`` is the one-layer ``"worst"`` view. With ``costs.weighted`` false, exactly
-    :func:`rccvrptw.schedule.route_latency`; otherwise the weighted sum of the module's
-    docstring, with the floats of the labelling (equal to
+    ``tab`` is the ``"worst"`` view: one layer (nominal, or a box on ``d̄ + ε``) or a budget's
+    ``G + 1`` layers, the worst-case starts being the top layer's. With ``costs.weighted``
+    false, exactly :func:`rccvrptw.schedule.route_latency`; otherwise the weighted sum of the
+    module's docstring, with the floats of the labelling (equal to
     :func:`rccvrptw.evaluate.route_objective` at departure 0 up to rounding).
     """
     if not costs.weighted:
         return route_latency(tab, route, capacity)
-    if tab.layers != 0:
-        raise ValueError("route_cost: the worst case must be one schedule layer (nominal or box)")
     base, ready, due, service, demand = tab.base, tab.ready, tab.due, tab.service, tab.demand
     nominal = costs.nominal
+    layered = tab.layers > 0
+    layers = depart(tab)  # a budget's departure layers (unused on one layer)
     leave = float(service[0])
     nominal_leave = leave
     prev = 0
     total = 0.0
     load = 0.0
     for v in route:
-        _, start = leg(leave, float(base[prev, v]), float(ready[v]))
+        if layered:
+            _, starts, layers, _late = extend(tab, layers, prev, v)
+            start = starts[-1]
+        else:
+            _, start = leg(leave, float(base[prev, v]), float(ready[v]))
+            leave = start + float(service[v])
         if start > due[v] + TOLERANCE:
             return math.inf
         arrival, nominal_start = leg(nominal_leave, float(nominal[prev, v]), float(ready[v]))
@@ -159,14 +166,17 @@ def route_cost(tab: Tables, costs: RouteCosts, route: Sequence[int], capacity: f
         )
         total += step
         load += float(demand[v])
-        leave = start + float(service[v])
         nominal_leave = nominal_start + float(service[v])
         prev = v
     if load > capacity + TOLERANCE:
         return math.inf
     if not route:
         return total
-    if tab.return_to_depot and leave + float(base[prev, 0]) > tab.horizon + TOLERANCE:
+    if layered:
+        late = return_lateness(tab, layers, prev)[1] > TOLERANCE
+    else:
+        late = tab.return_to_depot and leave + float(base[prev, 0]) > tab.horizon + TOLERANCE
+    if late:
         return math.inf
     return total + closing_cost(tab, costs, prev, nominal_leave)
 

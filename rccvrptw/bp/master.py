@@ -75,8 +75,6 @@ class Master:
         self.data = data
         self.params = params
         self.tab = tables(data, "worst")
-        if self.tab.layers != 0:
-            raise ValueError("branch-and-price: the worst case must be one schedule layer (nominal or box)")
         n = data.num_customers
         self.n = n
         types = data.vehicle_types

@@ -2,19 +2,40 @@
 
 **The seed's objective** (``costs.weighted`` false). A route's latency is the sum of its
 worst-case service starts, and each start depends only on the previous stop's departure
-(:mod:`rccvrptw.schedule`, one layer: the nominal schedule or a box's worst case on
-``d̄ + ε``). So a forward label ``(node, leave, load, cost, memory)`` carries everything an
-extension needs; ``cost`` is the reduced cost so far, ``Σ start − Σ π``. A label ``A``
-dominates ``B`` at the same node when ``leave_A ≤ leave_B``, ``cost_A ≤ cost_B``,
-``load_A ≤ load_B`` and ``memory_A ⊆ memory_B``: every extension of ``B`` is feasible for
-``A`` with service starts no later (the schedule is non-decreasing in the departure time),
-hence latency no larger, and the closing penalty (the fleet rows' duals, non-decreasing in
-the load) no larger.
+layers (:mod:`rccvrptw.schedule`, the ``"worst"`` view). So a forward label ``(node, leave,
+load, cost, memory)`` carries everything an extension needs; ``leave`` is the vector of the
+``G + 1`` departure layers (one layer, ``G = 0``, for the nominal schedule or a box's worst
+case on ``d̄ + ε``; ``G = min(Γ, n + 1)`` for a budget, layer 0 nominal, layer ``G`` the worst
+case) and ``cost`` is the reduced cost so far, ``Σ start_G − Σ π`` over the top layer's
+starts. A label ``A`` dominates ``B`` at the same node when ``leave_A(g) ≤ leave_B(g)`` on
+every layer ``g``, ``cost_A ≤ cost_B``, ``load_A ≤ load_B`` and ``memory_A ⊆ memory_B``.
+
+*Proof.* One extension to ``j`` maps the departure vector ``x`` to ``y`` by::
+
+    arrival(g) = max(x(g) + base[i, j], x(g − 1) + deviated[i, j])    (the second term for g ≥ 1)
+    y(g)       = max(ready[j], arrival(g)) + service[j]
+
+(for a box's one layer, ``arrival = x + (d̄ + ε)[i, j]``). Every ``y(g)`` is built from
+``x(g)`` and ``x(g − 1)`` by ``+ constant`` and ``max``, both non-decreasing in each
+argument, so ``x_A ≤ x_B`` componentwise gives ``y_A ≤ y_B`` componentwise, and by
+induction along any completion ``S`` of ``B`` (any sequence of customers after ``j``) every
+layer of ``A``'s schedule stays no later than ``B``'s. Hence along ``S`` each worst-case start
+``start(k, G) = y(G) − service`` of ``A`` is ``≤`` ``B``'s: ``A`` meets every due time ``B``
+meets, its worst-case return (the top arrival at the depot, the same ``max`` of layers ``G``
+and ``G − 1``) is back whenever ``B``'s is, and the latency it adds, ``Σ_{k ∈ S} start(k,
+G)``, is no larger. The memory condition makes ``S`` ng-feasible from ``A`` when it is from
+``B`` (``M_A ⊆ M_B`` is kept by ``(M ∩ N(j)) ∪ {j}``), the load condition keeps ``S``
+within the capacity, and the closing penalty (the fleet rows' duals, non-decreasing in the
+load) is no larger for ``A``. So ``reduced cost_A(S) ≤ reduced cost_B(S)`` for every
+completion feasible for ``B``: ``B`` can be dropped. Comparing fewer layers would be wrong:
+layer ``g − 1`` feeds layer ``g``, so a lower layer later than ``B``'s may make ``A``'s worst
+case later. On one layer the test is the seed's ``leave_A ≤ leave_B``, unchanged.
 
 **Any other objective** (:mod:`rccvrptw.bp.costs`: priority-weighted worst-case latency,
 nominal idle time, nominal distance, nominal duration, non-negative weights, departures at
 0). A label also carries ``nom``, its departure on the nominal schedule (on ``d̄``; equal to
-``leave`` when the instance is nominal), and ``cost`` is the route's cost so far less the
+``leave`` when the instance is nominal, and to the nominal layer ``leave(0)`` under a
+budget, whose layer 0 never deviates), and ``cost`` is the route's cost so far less the
 duals: ``Σ (w_lat·p_k·W_k + w_idle·waiting_k + w_dist·d̄_k) − Σ π``, every term per stop.
 Closing at the last stop adds ``w_dist·b + w_dur·(nom + b)`` (``b`` the nominal return arc
 with ``return_to_depot``, else 0). Write ``E_S(x)`` for the nominal end of a completion ``S``
@@ -25,11 +46,12 @@ service of ``S``, independent of the times), so the cost of ``S`` from a label i
 
     add_S(leave) + w_idle·(E_S(nom) − nom) + w_dur·E_S(nom) + const_S
 
-``add_S(leave)`` the weighted worst-case starts of ``S`` (non-decreasing in ``leave``, weights
-and priorities being ``≥ 0``), ``const_S`` the distance and ``−w_idle·busy_S``. Hence ``A``
-dominates ``B`` at the same node (every completion of ``B`` is feasible for ``A`` — feasibility
-is decided on the worst case alone — and costs ``A`` no more) when ``leave_A ≤ leave_B``,
-``load_A ≤ load_B``, ``memory_A ⊆ memory_B`` and::
+``add_S(leave)`` the weighted worst-case starts of ``S`` (non-decreasing in every layer of
+``leave`` by the proof above, weights and priorities being ``≥ 0``), ``const_S`` the distance
+and ``−w_idle·busy_S``. Hence ``A`` dominates ``B`` at the same node (every completion of
+``B`` is feasible for ``A`` — feasibility is decided on the worst case alone — and costs
+``A`` no more) when ``leave_A ≤ leave_B`` on every layer, ``load_A ≤ load_B``, ``memory_A ⊆
+memory_B`` and::
 
     cost_A + slack(nom_A, nom_B) ≤ cost_B,
     slack = w_idle·(nom_B − nom_A)  if nom_A < nom_B   (A may wait that much more later on)
@@ -38,8 +60,9 @@ is decided on the worst case alone — and costs ``A`` no more) when ``leave_A �
 since ``0 ≤ E_S(nom_B) − E_S(nom_A) ≤ nom_B − nom_A`` when ``nom_A ≤ nom_B`` (and the mirror
 image otherwise) bounds the difference of the nominal parts by the slack. An earlier nominal
 time is thus not simply better: with an idle weight it may buy more waiting. With ``w_idle =
-w_dur = 0`` the slack vanishes and the rule is the seed's; on a nominal instance ``nom = leave``
-so only the first case arises.
+w_dur = 0`` the slack vanishes and the rule is the seed's; on a nominal instance ``nom = leave``,
+and under a budget ``nom = leave(0)``, so the layer test gives ``nom_A ≤ nom_B`` and only the
+first case arises.
 
 ``memory`` is the ng-route memory (Baldacci, Mingozzi & Roberti 2011): extending to ``j``
 keeps the customers of the memory that lie in ``j``'s neighbourhood ``N(j)`` and adds ``j``;
@@ -132,8 +155,8 @@ def price_routes(  # type: ignore[no-untyped-def]
     Parameters
     ----------
     tab
-        The one-layer schedule tables (:func:`rccvrptw.schedule.tables` of view ``"worst"``
-        for a nominal or box instance).
+        The schedule tables of view ``"worst"`` (:func:`rccvrptw.schedule.tables`): one layer
+        for a nominal or box instance, ``G + 1`` for a budget.
     costs
         The objective's weights (:func:`rccvrptw.bp.costs.route_costs`); ``costs.weighted``
         false is the seed's latency, accumulated as before.
@@ -171,7 +194,8 @@ def price_routes(  # type: ignore[no-untyped-def]
     n = tab.base.shape[0] - 1
     words = ng.shape[1]
     weighted = costs.weighted
-    node, parent, leaves, noms, loads, cs, lats, alive, mem = _new_labels(1024, words)
+    width = tab.layers + 1  # departure layers per label (1: nominal or a box's worst view)
+    node, parent, leaves, noms, loads, cs, lats, alive, mem = _new_labels(1024, width, words)
     count = 0
     buckets = np.empty((n + 1, 64), dtype=np.int32)  # per-node lists of live labels
     bucket_len = np.zeros(n + 1, dtype=np.int64)
@@ -183,10 +207,10 @@ def price_routes(  # type: ignore[no-untyped-def]
     status = STATUS_COMPLETE
     new_mem = np.zeros(words, dtype=np.uint64)
     one = np.uint64(1)
-    # one-layer departure buffers of the schedule algebra
-    leave_in = np.empty(1, dtype=np.float64)
-    leave_out = np.empty(1, dtype=np.float64)
-    depot_leave = np.empty(1, dtype=np.float64)
+    # departure layers of the schedule algebra: the label extended, its extension, the depot
+    leave_in = np.empty(width, dtype=np.float64)
+    leave_out = np.empty(width, dtype=np.float64)
+    depot_leave = np.empty(width, dtype=np.float64)
     depart(tab, depot_leave)
     k = -1  # the label being extended (-1: the depot)
     processed = 0
@@ -199,7 +223,7 @@ def price_routes(  # type: ignore[no-untyped-def]
             if processed % _TIME_CHECK == 0 and _now() > deadline:
                 status = STATUS_TIME_LIMIT
                 break
-        i, leave0, nom0, load0, cost0, lat0 = _label_state(node, leaves, noms, loads, cs, lats, k, depot_leave)
+        i, nom0, load0, cost0, lat0 = _label_state(node, leaves, noms, loads, cs, lats, k, depot_leave, leave_in)
         for j in range(1, n + 1):
             if j == i or not allowed[i, j]:
                 continue
@@ -208,11 +232,9 @@ def price_routes(  # type: ignore[no-untyped-def]
             q = load0 + tab.demand[j]
             if q > capacity + TOLERANCE:
                 continue
-            leave_in[0] = leave0
             start, _late = advance(tab, i, j, leave_in, leave_out, False)
             if start > tab.due[j] + TOLERANCE:
                 continue
-            leave = leave_out[0]
             _ng_memory(mem, k, ng, j, new_mem)
             if weighted:
                 # the nominal schedule (idle, distance, duration), as :func:`rccvrptw.bp.costs.route_cost`
@@ -224,15 +246,17 @@ def price_routes(  # type: ignore[no-untyped-def]
                 c = cost0 + step - duals[j]
                 lat = lat0 + step
                 if _dominated_weighted(
-                    leaves, noms, cs, loads, mem, alive, buckets, bucket_len, j, leave, nom, c, q, new_mem,
+                    leaves, noms, cs, loads, mem, alive, buckets, bucket_len, j, leave_out, nom, c, q, new_mem,
                     use_sets, costs.idle, costs.duration,
                 ):  # fmt: skip
                     continue
             else:
-                nom = leave
+                nom = leave_out[0]
                 c = cost0 + start - duals[j]
                 lat = lat0 + start
-                if _dominated(leaves, cs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):
+                if _dominated(
+                    leaves, cs, loads, mem, alive, buckets, bucket_len, j, leave_out, c, q, new_mem, use_sets
+                ):
                     continue
             if count >= max_labels:
                 status = STATUS_LABEL_LIMIT
@@ -244,7 +268,7 @@ def price_routes(  # type: ignore[no-untyped-def]
             lab = count
             count += 1
             _store_label(
-                node, parent, leaves, noms, loads, cs, lats, alive, mem, lab, j, k, leave, nom, q, c, lat, new_mem
+                node, parent, leaves, noms, loads, cs, lats, alive, mem, lab, j, k, leave_out, nom, q, c, lat, new_mem
             )
             buckets = _list_label(buckets, bucket_len, j, lab)
             if not allowed[j, 0] or return_lateness(tab, leave_out, j) > TOLERANCE:
@@ -266,14 +290,15 @@ def price_routes(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _new_labels(size, words):  # type: ignore[no-untyped-def]
-    """Storage for ``size`` labels: node, parent label (``-1``: the depot), worst-case and nominal
-    departure, load, reduced cost, route cost so far (the closing term excluded), whether
-    undominated, and ng memory (``words`` 64-bit words)."""
+def _new_labels(size, width, words):  # type: ignore[no-untyped-def]
+    """Storage for ``size`` labels: node, parent label (``-1``: the depot), departure per layer
+    (``width`` columns, the last the worst case), nominal departure, load, reduced cost, route
+    cost so far (the closing term excluded), whether undominated, and ng memory (``words``
+    64-bit words)."""
     return (
         np.empty(size, dtype=np.int32),
         np.empty(size, dtype=np.int32),
-        np.empty(size, dtype=np.float64),
+        np.empty((size, width), dtype=np.float64),
         np.empty(size, dtype=np.float64),
         np.empty(size, dtype=np.float64),
         np.empty(size, dtype=np.float64),
@@ -289,10 +314,12 @@ def _grow_labels(node, parent, leaves, noms, loads, costs, lats, alive, mem, cou
     size = node.shape[0] * 2
     mem2 = np.zeros((size, mem.shape[1]), dtype=np.uint64)
     mem2[:count] = mem[:count]
+    leaves2 = np.empty((size, leaves.shape[1]), dtype=np.float64)
+    leaves2[:count] = leaves[:count]
     return (
         _grow(node, size),
         _grow(parent, size),
-        _grow(leaves, size),
+        leaves2,
         _grow(noms, size),
         _grow(loads, size),
         _grow(costs, size),
@@ -307,7 +334,8 @@ def _store_label(node, parent, leaves, noms, loads, costs, lats, alive, mem, lab
     """Write label ``lab``: at ``j``, extending label ``k``, with its resources and memory."""
     node[lab] = j
     parent[lab] = k
-    leaves[lab] = leave
+    for g in range(leave.shape[0]):
+        leaves[lab, g] = leave[g]
     noms[lab] = nom
     loads[lab] = q
     costs[lab] = c
@@ -332,12 +360,16 @@ def _list_label(buckets, bucket_len, j, lab):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _label_state(node, leaves, noms, loads, costs, lats, k, depot_leave):  # type: ignore[no-untyped-def]
-    """``(node, leave, nominal leave, load, cost, route cost)`` of label ``k`` (``-1``: the empty
-    route at the depot)."""
+def _label_state(node, leaves, noms, loads, costs, lats, k, depot_leave, leave):  # type: ignore[no-untyped-def]
+    """``(node, nominal leave, load, cost, route cost)`` of label ``k`` (``-1``: the empty route
+    at the depot); its departure layers are written into ``leave``."""
     if k < 0:
-        return 0, depot_leave[0], depot_leave[0], 0.0, 0.0, 0.0
-    return node[k], leaves[k], noms[k], loads[k], costs[k], lats[k]
+        for g in range(leave.shape[0]):
+            leave[g] = depot_leave[g]
+        return 0, depot_leave[0], 0.0, 0.0, 0.0
+    for g in range(leave.shape[0]):
+        leave[g] = leaves[k, g]
+    return node[k], noms[k], loads[k], costs[k], lats[k]
 
 
 @njit(cache=True)
@@ -352,17 +384,18 @@ def _ng_memory(mem, k, ng, j, out):  # type: ignore[no-untyped-def]
 def _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):  # type: ignore[no-untyped-def]
     """Whether a live label at ``j`` dominates the new one ``(leave, c, q, new_mem)``.
 
-    Drops (marks dead and unlists) the labels at ``j`` the new one dominates, until it is
-    found dominated; the memories are compared only with ``use_sets``.
+    ``leave`` holds the new label's departure layers; a label dominates only when it leaves
+    no later on every layer. Drops (marks dead and unlists) the labels at ``j`` the new one
+    dominates, until it is found dominated; the memories are compared only with ``use_sets``.
     """
     dominated = False
     write = 0
     for p in range(bucket_len[j]):
         b = buckets[j, p]
         if not dominated:
-            if leaves[b] <= leave and costs[b] <= c and loads[b] <= q:
+            if costs[b] <= c and loads[b] <= q and _row_earlier(leaves, b, leave):
                 dominated = not use_sets or _row_within(mem, b, new_mem)
-            if not dominated and leave <= leaves[b] and c <= costs[b] and q <= loads[b]:  # noqa: SIM102
+            if not dominated and c <= costs[b] and q <= loads[b] and _earlier_row(leave, leaves, b):  # noqa: SIM102
                 if not use_sets or _within_row(new_mem, mem, b):
                     alive[b] = False
                     continue
@@ -378,21 +411,26 @@ def _dominated_weighted(  # type: ignore[no-untyped-def]
 ):
     """:func:`_dominated` for a weighted objective: the nominal departure is a resource too.
 
-    ``A`` dominates ``B`` when ``leave_A ≤ leave_B``, ``load_A ≤ load_B``, ``memory_A ⊆
-    memory_B`` and ``c_A + _nominal_slack(nom_A, nom_B) ≤ c_B`` (see the module docstring).
+    ``A`` dominates ``B`` when ``leave_A ≤ leave_B`` on every layer, ``load_A ≤ load_B``,
+    ``memory_A ⊆ memory_B`` and ``c_A + _nominal_slack(nom_A, nom_B) ≤ c_B`` (see the module
+    docstring).
     """
     dominated = False
     write = 0
     for p in range(bucket_len[j]):
         b = buckets[j, p]
         if not dominated:
-            if leaves[b] <= leave and loads[b] <= q and costs[b] + _nominal_slack(noms[b], nom, idle, duration) <= c:
+            if (
+                loads[b] <= q
+                and costs[b] + _nominal_slack(noms[b], nom, idle, duration) <= c
+                and _row_earlier(leaves, b, leave)
+            ):
                 dominated = not use_sets or _row_within(mem, b, new_mem)
             if (
                 not dominated
-                and leave <= leaves[b]
                 and q <= loads[b]
                 and c + _nominal_slack(nom, noms[b], idle, duration) <= costs[b]
+                and _earlier_row(leave, leaves, b)
                 and (not use_sets or _within_row(new_mem, mem, b))
             ):
                 alive[b] = False
@@ -413,6 +451,30 @@ def _nominal_slack(nom_a, nom_b, idle, duration):  # type: ignore[no-untyped-def
     if nom_a < nom_b:
         return idle * (nom_b - nom_a)
     return duration * (nom_a - nom_b)
+
+
+@njit(cache=True, inline="always")
+def _row_earlier(rows, b, leave):  # type: ignore[no-untyped-def]
+    """``rows[b] ≤ leave`` on every layer (the worst case, the last, first: it differs most often)."""
+    top = leave.shape[0] - 1
+    if rows[b, top] > leave[top]:
+        return False
+    for g in range(top):  # noqa: SIM110 -- a plain loop compiles to the early exit
+        if rows[b, g] > leave[g]:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _earlier_row(leave, rows, b):  # type: ignore[no-untyped-def]
+    """``leave ≤ rows[b]`` on every layer."""
+    top = leave.shape[0] - 1
+    if leave[top] > rows[b, top]:
+        return False
+    for g in range(top):  # noqa: SIM110 -- a plain loop compiles to the early exit
+        if leave[g] > rows[b, g]:
+            return False
+    return True
 
 
 @njit(cache=True)

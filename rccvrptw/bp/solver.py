@@ -16,27 +16,22 @@ from rccvrptw.problem import ProblemData
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
 from rccvrptw.schedule import infeasibility_reasons
-from rccvrptw.uncertainty import Budget
 
 __all__ = ["run_bp", "solve_bp", "supports_bp"]
 
 
 def supports_bp(data: ProblemData) -> str | None:
-    """``None`` when branch-and-price applies to ``data``, else why not (a budget set, delayed departures).
+    """``None`` when branch-and-price applies to ``data``, else why not (delayed departures).
 
-    Every weighted objective with departures at 0 is priced exactly (:mod:`rccvrptw.bp.costs`).
+    Every uncertainty set (nominal, box, a budget ``Γ``: labels carry the ``G + 1`` departure
+    layers of :mod:`rccvrptw.schedule`) and every weighted objective with departures at 0 is
+    priced exactly (:mod:`rccvrptw.bp.costs`, :mod:`rccvrptw.bp.pricing`).
     """
     if data.objective.delayed_departure:
         return (
             "method 'bp' (branch-and-price) prices routes that leave the depot at time 0, not delayed "
             "departures (objective.delayed_departure=True): a route's best departure is not a resource of "
             "its labelling; use method='enumerate' (tiny instances), or drop the delayed departure"
-        )
-    if isinstance(data.uncertainty, Budget) and not data.is_nominal:
-        return (
-            f"method 'bp' (branch-and-price) supports nominal and box uncertainty, not the budget set "
-            f"{data.uncertainty.describe()}: its worst case is not one schedule per route; "
-            "use method='milp' (formulation='strong')"
         )
     return None
 
@@ -154,8 +149,9 @@ def solve_bp(
     Parameters
     ----------
     data
-        The instance: nominal or box uncertainty, any fleet, with or without ``return_to_depot``,
-        any objective whose routes leave the depot at 0 (weights, customer priorities).
+        The instance: nominal, box or budget uncertainty, any fleet, with or without
+        ``return_to_depot``, any objective whose routes leave the depot at 0 (weights, customer
+        priorities, term limits).
     params
         Branch-and-price options (default :class:`~rccvrptw.bp.BpParams`).
     time_limit
@@ -166,8 +162,8 @@ def solve_bp(
     Raises
     ------
     InputError
-        For a budget of uncertainty (use ``method="milp"``), delayed departures
-        (``objective.delayed_departure``) or an invalid time limit.
+        For delayed departures (``objective.delayed_departure``; use ``method="enumerate"``)
+        or an invalid time limit.
 
     References
     ----------

@@ -44,8 +44,8 @@ def register(sub: Any) -> None:
         "--method",
         choices=("auto", *method_names()),
         default="auto",
-        help="solution method (default auto: branch-and-price where it applies, the strong MILP for budget "
-        "sets, HGS for instances too large to prove)",
+        help="solution method (default auto: branch-and-price where it applies, the strong MILP where only it "
+        "does, e.g. delayed departures; HGS for instances too large to prove)",
     )
     p.add_argument("--time-limit", type=positive_float, metavar="S", help="time limit in seconds")
     p.add_argument(

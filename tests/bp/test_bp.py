@@ -218,13 +218,14 @@ def test_screened_infeasible() -> None:
     assert res.info is None
 
 
-def test_budget_is_refused(rc_207_4: ProblemData) -> None:
-    """A budget of uncertainty is refused with a message pointing to the MILP."""
+def test_budget_is_solved(rc_207_4: ProblemData) -> None:
+    """A budget of uncertainty is supported: bp proves enumeration's optimum (``tests/bp/test_budget.py``
+    has the property tests)."""
     data = rc_207_4.replace(epsilon=2.0, budget=2)
-    reason = METHOD.supports(data)
-    assert reason is not None and "method='milp'" in reason and "budget" in reason
-    with pytest.raises(InputError, match="method='milp'"):
-        solve_bp(data)
+    assert METHOD.supports(data) is None
+    res = solve_bp(data)
+    ref = solve_enumerate(data)
+    assert res.status == "optimal" and res.objective == pytest.approx(ref.objective, rel=1e-12)
 
 
 def test_nominal_budget_is_accepted(rc_207_4: ProblemData) -> None:

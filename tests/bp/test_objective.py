@@ -232,10 +232,3 @@ def test_delayed_departure_is_refused(rc_207_4: rc.ProblemData) -> None:
     with pytest.raises(rc.InputError, match="delayed"):
         solve_bp(data)
     assert METHOD.supports(rc_207_4.replace(objective=Objective(latency=1, idle=1))) is None
-
-
-def test_budget_is_refused_for_weighted_objectives(rc_207_4: rc.ProblemData) -> None:
-    """A budget set stays refused whatever the objective."""
-    data = rc_207_4.replace(epsilon=2.0, budget=2, objective=Objective(distance=1), priority=2.0)
-    reason = METHOD.supports(data)
-    assert reason is not None and "budget" in reason and "method='milp'" in reason
