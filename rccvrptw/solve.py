@@ -57,10 +57,11 @@ WARM_STARTS = ("auto", "construct", "hgs", "none")
 def choose_method(data: ProblemData) -> tuple[str, str]:
     """The method ``auto`` uses for ``data``, and why.
 
-    Branch-and-price where it applies (nominal and box sets, single waves), the MILP where only
-    it does (a budget set: the strong formulation; several trips or mid-shift starts: the trips
-    formulation), both up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic
-    search beyond, with a time limit. Each method's ``supports`` decides what it honours (an
+    Branch-and-price where it applies (nominal, box and budget sets, single waves, departures
+    at 0), the MILP where only it does (what ``bp``'s ``supports`` refuses: delayed departures go
+    to the strong formulation, several trips or mid-shift starts to the trips formulation), both
+    up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic search
+    beyond, with a time limit. Each method's ``supports`` decides what it honours (an
     objective, an uncertainty set); beyond the exact methods' size an instance the genetic
     search cannot take is an :class:`InputError` saying why.
     """
