@@ -333,3 +333,20 @@ def test_plots_name_vehicles_and_trips() -> None:
     labels = plot_solution(data, res).get_legend_handles_labels()[1]
     assert any(label.startswith("vehicle 1, trip 0") for label in labels)
     plot_schedule(data, res)
+
+
+def test_cli_keeps_the_files_uncertainty_set(tmp_path: Path) -> None:
+    """A JSON instance's own ε stands unless an uncertainty option is given (it used to be reset to nominal)."""
+    from rccvrptw.cli import main
+    from rccvrptw.io import write_json
+
+    data = _line(2, capacity=2, epsilon=2.0, name="eps")
+    path = str(write_json(data, tmp_path / "eps.json"))
+    out = tmp_path / "out.json"
+    assert main(["solve", path, "--method", "enumerate", "--quiet", "--output", str(out)]) == 0
+    assert json.loads(out.read_text())["objective"] == pytest.approx(rc.solve(data, "enumerate").objective)
+    assert main(["solve", path, "--method", "enumerate", "--quiet", "--budget", "1", "--output", str(out)]) == 0
+    budget = rc.solve(data.replace(budget=1), "enumerate").objective
+    assert json.loads(out.read_text())["objective"] == pytest.approx(budget)
+    assert main(["solve", path, "--method", "enumerate", "--quiet", "--epsilon", "0", "--output", str(out)]) == 0
+    assert json.loads(out.read_text())["objective"] == pytest.approx(10 + 20)

@@ -69,7 +69,9 @@ def add_uncertainty_arguments(parser: argparse.ArgumentParser) -> None:
     """Options that define the uncertainty set (``--epsilon | --epsilon-matrix | --relative-epsilon``)."""
     group = parser.add_mutually_exclusive_group()
     group.add_argument(
-        "--epsilon", type=nonnegative_float, default=0.0, help="box deviation ε on every arc (default 0)"
+        "--epsilon",
+        type=nonnegative_float,
+        help="box deviation ε on every arc (default: the file's uncertainty set; nominal for files without one)",
     )
     group.add_argument(
         "--epsilon-matrix",
@@ -94,7 +96,8 @@ def add_uncertainty_arguments(parser: argparse.ArgumentParser) -> None:
 def uncertainty_option(args: argparse.Namespace) -> tuple[str, UncertaintySet]:
     """The uncertainty set given by the options, and the option that gave it (for messages).
 
-    ``--epsilon 0`` without ``--budget`` (the default), or ``--budget 0``, is the nominal set.
+    ``--epsilon 0`` without ``--budget``, or ``--budget 0``, is the nominal set; without any of
+    these options :func:`load_instance` keeps the file's own set.
     """
     from rccvrptw.uncertainty import Box, Budget, from_fields, read_epsilon_matrix
 
@@ -111,7 +114,7 @@ def uncertainty_option(args: argparse.Namespace) -> tuple[str, UncertaintySet]:
         option, deviation = "--epsilon", {}
     try:
         if not deviation:
-            return option, from_fields(args.epsilon, args.budget)
+            return option, from_fields(0.0 if args.epsilon is None else args.epsilon, args.budget)
         return option, Box(**deviation) if args.budget is None else Budget(args.budget, **deviation)
     except InputError as exc:
         raise InputError(f"{option}: {exc}") from exc
@@ -138,15 +141,25 @@ def load_instance(args: argparse.Namespace) -> ProblemData:
         extra.update(decimals=args.round_decimals, rounding="round")
     fleet = dict(vehicles=args.vehicles, capacity=args.capacity)
     data = read_instance(args.instance, args.format, **fleet, **extra)
-    option, uset = uncertainty_option(args)
-    try:
-        data = data.replace(uncertainty=uset)
-    except InputError as exc:
-        raise InputError(f"{option}: {exc}") from exc
-    if fmt == "vrplib" and not data.is_nominal:
+    deviation = any(getattr(args, name, None) is not None for name in ("epsilon", "epsilon_matrix", "relative_epsilon"))
+    given = deviation or args.budget is not None
+    # without these options the file's own set stands (a JSON instance may carry ε and Γ);
+    # --budget alone keeps the file's ε
+    if deviation:
+        option, uset = uncertainty_option(args)
+        try:
+            data = data.replace(uncertainty=uset)
+        except InputError as exc:
+            raise InputError(f"{option}: {exc}") from exc
+    elif given:
+        try:
+            data = data.replace(budget=args.budget) if not data.is_nominal else data
+        except InputError as exc:
+            raise InputError(f"--budget: {exc}") from exc
+    if given and fmt == "vrplib" and not data.is_nominal:
         # Windows of a file without any are opened up to a horizon computed on the worst-case
         # travel times of the set the reader is given: read again with this one.
-        data = read_instance(args.instance, "vrplib", **fleet, **extra, uncertainty=uset)
+        data = read_instance(args.instance, "vrplib", **fleet, **extra, uncertainty=data.uncertainty)
     changes: dict[str, Any] = {"return_to_depot": True} if args.return_to_depot else {}
     for flag in ("max_trips", "reload_time", "shift_end"):
         value = getattr(args, flag, None)
