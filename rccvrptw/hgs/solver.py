@@ -83,6 +83,12 @@ def supports(data: ProblemData) -> str | None:
     """
     if data.objective.delayed_departure:
         return DELAYED_DEPARTURE
+    if not data.is_single_wave:
+        return (
+            "method 'hgs' plans one trip per vehicle from the depot at time 0, not tours of several trips "
+            "or vehicles starting mid-shift (max_trips > 1, reload times, shift ends, starts); "
+            "use method='enumerate' (tiny instances), or plan a single wave"
+        )
     if data.objective.limits:
         return (
             f"method 'hgs' optimises weighted terms, not term limits ({data.objective.describe()}): "
