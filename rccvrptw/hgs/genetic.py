@@ -140,7 +140,7 @@ class GeneticAlgorithm:
             if time.perf_counter() >= deadline:
                 break
             cost = self.penalty_manager.cost_evaluator()
-            if k < self.params.search.constructed:
+            if k < self.params.search.constructed and self.inst.tours is None:
                 noise = self.rng.uniform(0.0, noise_scale * k, size=n + 1) if k else np.zeros(n + 1)
                 self._educate(constructed(self.inst, noise, cost))
             else:
@@ -154,9 +154,9 @@ class GeneticAlgorithm:
         child = np.zeros(n, dtype=np.int64)
         if n >= 2:
             a, b = (int(x) for x in self.rng.choice(n, size=2, replace=False))
-            kernels.ox_crossover(p1.tour, p2.tour, a, b, child)
+            kernels.ox_crossover(p1.giant_tour(), p2.giant_tour(), a, b, child)
         else:
-            child[:] = p1.tour
+            child[:] = p1.giant_tour()
         return self.split(child, self.penalty_manager.cost_evaluator())
 
     def _educate(self, ind: Individual) -> Individual:

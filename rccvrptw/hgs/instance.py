@@ -15,12 +15,13 @@ from numpy.typing import NDArray
 from rccvrptw.errors import InputError
 from rccvrptw.hgs.params import NeighbourhoodParams
 from rccvrptw.problem import ProblemData
-from rccvrptw.schedule import TOLERANCE, Tables, tables
+from rccvrptw.schedule import TOLERANCE, Tables, View, fleet, tables
 
 __all__ = [
     "RouteState",
     "SearchInstance",
     "Terms",
+    "Tours",
     "Workspace",
     "neighbours",
     "route_state",
@@ -47,6 +48,41 @@ class Terms(NamedTuple):
     idle: float
     distance: float
     duration: float
+
+
+class Tours(NamedTuple):
+    """Trips, reloads, shift ends and starts per vehicle slot, as the compiled search reads them.
+
+    Built from :func:`rccvrptw.schedule.fleet` (same view as the tables) and re-indexed by slot.
+
+    Attributes
+    ----------
+    max_trips
+        ``T``: trips per vehicle; a slot's route holds ``T − 1`` reload markers (node ``0``).
+    reload, horizon
+        Per slot: reload time, latest return (``min(due[0], shift_end)``).
+    departure
+        Per slot: when the first trip leaves (:meth:`rccvrptw.schedule.Fleet.first_departure`).
+    free_start
+        Per slot: the first trip leaves a free position (away with parcels on board).
+    start_base, start_deviated
+        ``(K, n+1)``: travel times from each slot's start (the depot's rows at the depot).
+    onboard
+        Per node, the slot whose parcel for it is on board (``-1``: none).
+    """
+
+    max_trips: int
+    reload: FloatArray
+    horizon: FloatArray
+    departure: FloatArray
+    free_start: NDArray[np.bool_]
+    start_base: FloatArray
+    start_deviated: FloatArray
+    onboard: IntArray
+
+
+#: Scalars of a tour's walk kept after the departure layers in a cursor (``rccvrptw.hgs.kernels``).
+TOUR_FIELDS = 12
 
 
 class SearchInstance(NamedTuple):
@@ -76,8 +112,14 @@ class SearchInstance(NamedTuple):
         The objective's weights (:class:`Terms`).
     monotone
         Inserting a customer into a route never lowers its objective (no idle weight, and no
-        distance weight unless ``d̄`` keeps the triangle inequality): the local search may then
-        skip a relocation whose removal does not pay for itself.
+        distance weight unless ``d̄`` keeps the triangle inequality; with tours, no duration
+        weight either): the local search may then skip a relocation whose removal does not pay
+        for itself.
+    tours
+        ``None`` for single-wave data (``data.is_single_wave``: the seed's problem and its
+        weighted variant); otherwise the :class:`Tours` of the fleet. Like ``composite``, numba
+        types the field by its value, so the tour kernels are compiled (a third variant) only
+        for such data and the other variants carry no trace of them.
     """
 
     tab: Tables
@@ -88,6 +130,7 @@ class SearchInstance(NamedTuple):
     composite: bool | None
     terms: Terms
     monotone: bool
+    tours: Tours | None = None
 
     @property
     def num_customers(self) -> int:
@@ -96,8 +139,23 @@ class SearchInstance(NamedTuple):
 
     @property
     def num_slots(self) -> int:
-        """``K``: vehicles the search may use (at most one per customer)."""
+        """``K``: vehicles the search may use (at most one per customer; every vehicle with tours)."""
         return int(self.capacity.shape[0])
+
+    @property
+    def markers(self) -> int:
+        """Reload markers per route: ``T − 1`` with tours, else 0."""
+        return 0 if self.tours is None else self.tours.max_trips - 1
+
+    @property
+    def positions(self) -> int:
+        """Room for one route's nodes: customers, plus twice the markers (a rewrite may join two routes')."""
+        return self.num_customers + 2 + 2 * self.markers
+
+    @property
+    def cursor_width(self) -> int:
+        """Length of a departure-layer row: the layers, plus the walk's scalars with tours."""
+        return self.tab.layers + 1 + (0 if self.tours is None else TOUR_FIELDS)
 
 
 class RouteState(NamedTuple):
@@ -185,14 +243,44 @@ def search_instance(data: ProblemData, params: NeighbourhoodParams | None = None
     if obj.delayed_departure:
         raise InputError(DELAYED_DEPARTURE)
     nominal_layer = obj.idle > 0 or obj.distance > 0 or obj.duration > 0
-    tab = tables(data, "evaluate" if nominal_layer else "worst")
-    slots = np.array(data.vehicles_by_capacity, dtype=np.int64)[: max(1, min(data.num_vehicles, data.num_customers))]
+    view: View = "evaluate" if nominal_layer else "worst"
+    tab = tables(data, view)
+    single = data.is_single_wave
+    by_capacity = np.array(data.vehicles_by_capacity, dtype=np.int64)
+    slots = by_capacity[: max(1, min(data.num_vehicles, data.num_customers))] if single else by_capacity
     capacity = np.ascontiguousarray(np.asarray(data.capacity, dtype=np.float64)[slots])
     neigh, count = neighbours(tab, params)
     terms = Terms(obj.latency * np.array(data.priority, dtype=np.float64), obj.idle, obj.distance, obj.duration)
     monotone = obj.idle == 0 and (obj.distance == 0 or _triangle_inequality(np.asarray(data.travel_time)))
-    composite = None if data.latency_only else True
-    return SearchInstance(tab, capacity, slots, neigh, count, composite, terms, bool(monotone))
+    if single:
+        composite = None if data.latency_only else True
+        return SearchInstance(tab, capacity, slots, neigh, count, composite, terms, bool(monotone))
+    # Tours run in the weighted variant (every term through the tour walk), whatever the weights.
+    return SearchInstance(
+        tab, capacity, slots, neigh, count, True, terms, bool(monotone and obj.duration == 0), _tours(data, view, slots)
+    )
+
+
+def _tours(data: ProblemData, view: View, slots: IntArray) -> Tours:
+    """The :class:`Tours` of ``data`` on vehicle slots ``slots`` (schedule tables of ``view``)."""
+    fl = fleet(data, view)
+    slot_of = np.full(data.num_vehicles, -1, dtype=np.int64)
+    slot_of[slots] = np.arange(slots.shape[0])
+    onboard = np.where(fl.onboard >= 0, slot_of[np.maximum(fl.onboard, 0)], -1).astype(np.int64)
+
+    def per_slot(a: FloatArray) -> FloatArray:
+        return np.ascontiguousarray(np.asarray(a, dtype=np.float64)[slots])
+
+    return Tours(
+        max_trips=int(fl.max_trips),
+        reload=per_slot(fl.reload),
+        horizon=per_slot(fl.horizon),
+        departure=np.array([fl.first_departure(int(v)) for v in slots], dtype=np.float64),
+        free_start=np.ascontiguousarray((fl.away & fl.loaded)[slots]),
+        start_base=per_slot(fl.start_base),
+        start_deviated=per_slot(fl.start_deviated),
+        onboard=np.ascontiguousarray(onboard),
+    )
 
 
 #: Why the search refuses delayed departures (:func:`rccvrptw.hgs.solver.supports`).
@@ -210,17 +298,17 @@ def _triangle_inequality(d: FloatArray) -> bool:
 
 
 def route_state(inst: SearchInstance) -> RouteState:
-    """Empty route state for ``inst``."""
-    n, k, width = inst.num_customers, inst.num_slots, inst.tab.layers + 1
+    """Empty route state for ``inst`` (with tours, rows hold the walk's scalars and room for markers)."""
+    n, k, width, size = inst.num_customers, inst.num_slots, inst.cursor_width, inst.positions
     return RouteState(
-        np.zeros((k, n + 2), dtype=np.int64),
+        np.zeros((k, size), dtype=np.int64),
         np.zeros(k, dtype=np.int64),
         np.zeros(n + 1, dtype=np.int64),
         np.zeros(n + 1, dtype=np.int64),
-        np.zeros((k, n + 1, width)),
-        np.zeros((k, n + 1)),
-        np.zeros((k, n + 1)),
-        np.zeros((k, n + 1)),
+        np.zeros((k, size - 1, width)),
+        np.zeros((k, size - 1)),
+        np.zeros((k, size - 1)),
+        np.zeros((k, size - 1)),
         np.zeros(k),
         np.zeros(k),
     )
@@ -228,11 +316,11 @@ def route_state(inst: SearchInstance) -> RouteState:
 
 def workspace(inst: SearchInstance) -> Workspace:
     """Fresh scratch arrays and counters for ``inst``."""
-    n, k, width = inst.num_customers, inst.num_slots, inst.tab.layers + 1
+    n, k, width, size = inst.num_customers, inst.num_slots, inst.cursor_width, inst.positions
 
     def ints(size: int) -> IntArray:
         return np.zeros(size, dtype=np.int64)
 
     return Workspace(
-        np.zeros(width), ints(n + 2), ints(k), ints(n + 2), ints(n + 2), ints(n + 2), ints(n + 2), ints(n + 1), ints(2)
+        np.zeros(width), ints(size), ints(k), ints(size), ints(size), ints(size), ints(size), ints(n + 1), ints(2)
     )

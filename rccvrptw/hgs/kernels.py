@@ -39,7 +39,8 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
-from rccvrptw.schedule import IMPROVEMENT
+from rccvrptw.hgs.instance import TOUR_FIELDS
+from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
 from rccvrptw.schedule_jit import advance, depart, return_lateness
 
 __all__ = [
@@ -50,6 +51,7 @@ __all__ = [
     "plan_totals",
     "route_penalised_cost",
     "split",
+    "split_tours",
     "state_totals",
     "store_state",
 ]
@@ -137,7 +139,13 @@ def _threshold(base):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def route_penalised_cost(inst, route, slot, pen):  # type: ignore[no-untyped-def]
-    """Schedule one route on vehicle ``slot`` from scratch: (objective, warp, load, penalised cost)."""
+    """Schedule one route on vehicle ``slot`` from scratch: (objective, warp, load, penalised cost).
+
+    With tours the route holds reload markers (``0``) and the third value is its capacity
+    excess over all trips (plus the count of broken trip and on-board rules).
+    """
+    if inst.tours is not None:
+        return _route_penalised_cost_tours_call(inst, route, slot, pen)
     obj, warp, load = _route_times(inst, route)
     return obj, warp, load, _penalised(obj, warp, load, inst.capacity[slot], pen)
 
@@ -145,6 +153,8 @@ def route_penalised_cost(inst, route, slot, pen):  # type: ignore[no-untyped-def
 @njit(cache=True)
 def plan_totals(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
     """(objective, warp, capacity excess, penalised cost) of a tour cut into routes of lengths ``rlen``."""
+    if inst.tours is not None:
+        return _plan_totals_tours_call(inst, tour, rlen, pen)
     lat = 0.0
     warp = 0.0
     exc = 0.0
@@ -334,7 +344,10 @@ def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _update_route_weighted(inst, st, r):  # type: ignore[no-untyped-def]
-    """:func:`_update_route` for an objective other than the seed's."""
+    """:func:`_update_route` for an objective other than the seed's (and for tours)."""
+    if inst.tours is not None:
+        _update_route_tours_call(inst, st, r)
+        return
     tab, terms = inst.tab, inst.terms
     routes, leave, objective, warp, load = st.routes, st.leave, st.objective, st.warp, st.load
     route_of, position, closing, return_warp = st.route_of, st.position, st.closing, st.return_warp
@@ -363,6 +376,8 @@ def _update_route_weighted(inst, st, r):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, inline="always")
 def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
+    if inst.tours is not None:
+        return _route_cost_tours_call(inst, st, r, pen)
     L = st.length[r]
     obj = st.objective[r, L]
     if inst.composite is not None:
@@ -422,6 +437,8 @@ def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untype
 def _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """:func:`_eval_mod` for an objective other than the seed's: the stops' terms by :func:`_serve`,
     the route's end by :func:`_close` (or the stored closing terms once re-synchronised)."""
+    if inst.tours is not None:
+        return _eval_mod_tours_call(inst, st, r, i, ins, nins, j, buf, pen)
     tab, terms = inst.tab, inst.terms
     demand = tab.demand
     routes, leave, objective, warp_at, load_at = st.routes, st.leave, st.objective, st.warp, st.load
@@ -535,6 +552,8 @@ def _apply_mod(inst, st, ws, r, i, ins, nins, j):  # type: ignore[no-untyped-def
     for p in range(j, L + 1):
         tmp[m] = routes[r, p]
         m += 1
+    if inst.tours is not None:
+        m = _canonical_call(inst, tmp, m)
     for t in range(m):
         routes[r, t + 1] = tmp[t]
     st.length[r] = m
@@ -544,7 +563,7 @@ def _apply_mod(inst, st, ws, r, i, ins, nins, j):  # type: ignore[no-untyped-def
 @njit(cache=True)
 def eval_move(inst, st, r, i, ins, j, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of one rewritten route (exposed for tests of the move evaluation)."""
-    buf = np.empty(inst.tab.layers + 1)
+    buf = np.empty(st.leave.shape[2])
     return _eval_mod(inst, st, r, i, ins, ins.shape[0], j, buf, pen)
 
 
@@ -576,6 +595,8 @@ def store_state(st, tour, rlen_out):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
     """(objective, warp, capacity excess, penalised cost) of the whole state."""
+    if inst.tours is not None:
+        return _state_totals_tours_call(inst, st, pen)
     length, latency, warp_at, load, return_warp = st.length, st.objective, st.warp, st.load, st.return_warp
     capacity, closing = inst.capacity, st.closing
     lat = 0.0
@@ -939,19 +960,26 @@ def _customer_moves(inst, st, ws, pen, u, loop):  # type: ignore[no-untyped-def]
             moved = _inter(inst, st, ws, pen, ru, pu, rv, pv)
             if not moved and pv == 1:
                 moved = _inter(inst, st, ws, pen, ru, pu, rv, 0)
+            elif not moved and _after_marker_call(inst, st, rv, pv):  # the start of v's trip
+                moved = _inter(inst, st, ws, pen, ru, pu, rv, pv - 1)
         else:
             moved = _intra(inst, st, ws, pen, ru, pu, pv)
             if not moved and pv == 1 and pu > 1:
                 moved = _intra(inst, st, ws, pen, ru, pu, 0)
+            elif not moved and _after_marker_call(inst, st, ru, pv):
+                moved = _intra(inst, st, ws, pen, ru, pu, pv - 1)
         improved = improved or moved
-    # Open an unused vehicle for u (the largest empty one: slots are sorted by capacity).
+    # Open an unused vehicle for u (the largest empty one: slots are sorted by capacity; with
+    # tours, whose vehicles differ, every unused one in turn).
     ru = route_of[u]
     for re in range(length.shape[0]):
-        if length[re] == 0:
+        if length[re] == 0 or _unused_call(inst, st, re):
             fresh = loop == 0 or modified[ru] > last or modified[re] > last
             if re != ru and fresh and _inter(inst, st, ws, pen, ru, position[u], re, 0):
                 improved = True
-            break
+                break
+            if inst.tours is None:
+                break
     return improved
 
 
@@ -998,6 +1026,599 @@ def local_search(inst, st, ws, tour, rlen, order, pen, use_swap_star):  # type: 
                 improved = True
         if use_swap_star and _swap_star_pass(inst, st, ws, pen, pair_tested):
             improved = True
+        if inst.tours is not None and _marker_pass_call(inst, st, ws, pen):
+            improved = True
         loop += 1
     store_state(st, tour, rlen)
     return state_totals(inst, st, pen)
+
+
+# ---------------------------------------------------------------------- tours
+#
+# With trips or mid-shift starts (``inst.tours`` a :class:`~rccvrptw.hgs.instance.Tours`) a
+# route is one vehicle's whole tour: its customers with ``T − 1`` reload markers (node ``0``)
+# between trips. A *cursor* (a float row: the departure layers, then the scalars below) walks
+# it: a customer is served as usual (from the free start on the first trip of a vehicle away
+# with parcels on board); a marker after a non-empty trip sends the vehicle back, commits the
+# trip's capacity excess, and lets the next trip leave at the worst-case return plus the
+# reload time on every layer; the return's own terms (its warp past the vehicle's horizon, the
+# distance driven, the trip's duration) are kept pending and committed when a later trip
+# starts, or at the end of the route only with ``return_to_depot`` (otherwise the last trip
+# ends at its last service). Markers of empty trips do nothing, as empty routes are dropped by
+# the evaluator. Breaking a rule of the fleet (more than ``T`` trips, a parcel on board not
+# delivered on its vehicle's first trip, another customer on the first trip of a vehicle away
+# from the depot) costs :data:`_FORBIDDEN` per break and counts as capacity excess.
+
+#: Positions of the walk's scalars in a cursor, after the ``layers + 1`` departure layers.
+_OBJ, _WARP, _TLOAD, _EXC, _TDEP, _TRIPS, _STATE, _PRET, _PWARP, _PNORET, _PREV, _VIOL = range(TOUR_FIELDS)
+
+#: Cost of one broken trip or on-board rule (moves into such a state are never improving).
+_FORBIDDEN = 1e12
+
+
+@njit(cache=True, inline="always")
+def _advance_rows(tab, b, e, j, leave_in, leave_out):  # type: ignore[no-untyped-def]
+    """:func:`rccvrptw.schedule_jit.advance` (time warp) on an arc of travel times ``b`` / ``e``.
+
+    The same arithmetic, for the first arc from a free start (its own row of travel times).
+    """
+    r = tab.ready[j]
+    u = tab.due[j]
+    s_j = tab.service[j]
+    top = tab.layers
+    if tab.absorbing:
+        top_arr = leave_in[top] + e
+    else:
+        top_arr = leave_in[top] + b
+        if top > 0:
+            a2 = leave_in[top - 1] + e
+            if a2 > top_arr:
+                top_arr = a2
+    s = top_arr if top_arr > r else r
+    if s > u:
+        s = u
+    top_start = s
+    leave_out[top] = s + s_j
+    for g in range(top - 1, -1, -1):
+        a = leave_in[g] + b
+        if g > 0:
+            a2 = leave_in[g - 1] + e
+            if a2 > a:
+                a = a2
+        s = a if a > r else r
+        if s > u:
+            s = u
+        leave_out[g] = s + s_j
+    late = top_arr - u if top_arr > u else 0.0
+    return top_start, late
+
+
+@njit(cache=True, inline="always")
+def _back(tab, leave, i):  # type: ignore[no-untyped-def]
+    """Worst-case return to the depot after leaving ``i`` (the schedule's top-layer arrival at 0)."""
+    top = tab.layers
+    if tab.absorbing:
+        return leave[top] + tab.deviated[i, 0]
+    back = leave[top] + tab.base[i, 0]
+    if top > 0:
+        b2 = leave[top - 1] + tab.deviated[i, 0]
+        if b2 > back:
+            back = b2
+    return back
+
+
+@njit(cache=True)
+def _tour_start(inst, k, cur):  # type: ignore[no-untyped-def]
+    """Set ``cur`` to slot ``k`` before its first trip."""
+    tab, tours = inst.tab, inst.tours
+    width = tab.layers + 1
+    t = tours.departure[k]
+    at = t if tours.free_start[k] else t + tab.service[0]
+    for g in range(width):
+        cur[g] = at
+    for f in range(TOUR_FIELDS):
+        cur[width + f] = 0.0
+    cur[width + _TDEP] = t
+
+
+@njit(cache=True, inline="always")
+def _tour_step(inst, k, v, cur):  # type: ignore[no-untyped-def]
+    """Advance slot ``k``'s cursor over node ``v`` (a customer, or ``0``: a reload marker)."""
+    tab, tours, terms = inst.tab, inst.tours, inst.terms
+    w0 = tab.layers + 1
+    state = cur[w0 + _STATE]
+    if v == 0:
+        if state == 1.0:
+            prev = int(cur[w0 + _PREV])
+            back = _back(tab, cur, prev)
+            d_back = tab.base[prev, 0]
+            cur[w0 + _PRET] = terms.distance * d_back + terms.duration * (cur[0] + d_back - cur[w0 + _TDEP])
+            cur[w0 + _PNORET] = terms.duration * (cur[0] - cur[w0 + _TDEP])
+            limit = tours.horizon[k]
+            cur[w0 + _PWARP] = back - limit if back > limit else 0.0
+            excess = cur[w0 + _TLOAD] - inst.capacity[k]
+            if excess > 0.0:
+                cur[w0 + _EXC] += excess
+            cur[w0 + _TLOAD] = 0.0
+            dep = back + tours.reload[k]
+            cur[w0 + _TDEP] = dep
+            at = dep + tab.service[0]
+            for g in range(w0):
+                cur[g] = at
+            cur[w0 + _STATE] = 2.0
+        return
+    if state == 1.0:
+        prev = int(cur[w0 + _PREV])
+        b = tab.base[prev, v]
+        e = tab.deviated[prev, v]
+    else:
+        if state == 2.0:  # the previous trip's return is driven: commit its terms
+            cur[w0 + _OBJ] += cur[w0 + _PRET]
+            cur[w0 + _WARP] += cur[w0 + _PWARP]
+        trips = cur[w0 + _TRIPS] + 1.0
+        cur[w0 + _TRIPS] = trips
+        if trips > tours.max_trips:
+            cur[w0 + _VIOL] += 1.0
+        if trips == 1.0 and tours.free_start[k]:
+            b = tours.start_base[k, v]
+            e = tours.start_deviated[k, v]
+        else:
+            b = tab.base[0, v]
+            e = tab.deviated[0, v]
+        cur[w0 + _STATE] = 1.0
+    owner = tours.onboard[v]
+    if owner >= 0:
+        if owner != k or cur[w0 + _TRIPS] != 1.0:
+            cur[w0 + _VIOL] += 1.0
+    elif tours.free_start[k] and cur[w0 + _TRIPS] == 1.0:
+        cur[w0 + _VIOL] += 1.0
+    arrival = cur[0] + b
+    s, w = _advance_rows(tab, b, e, v, cur, cur)
+    cost = terms.latency[v] * s + terms.distance * b
+    ready = tab.ready[v]
+    if ready > arrival:
+        cost += terms.idle * (ready - arrival)
+    cur[w0 + _OBJ] += cost
+    cur[w0 + _WARP] += w
+    cur[w0 + _TLOAD] += tab.demand[v]
+    cur[w0 + _PREV] = v
+
+
+@njit(cache=True, inline="always")
+def _tour_end(inst, k, cur):  # type: ignore[no-untyped-def]
+    """(closing objective, return warp, capacity excess) of slot ``k``'s walk ended at ``cur``.
+
+    Reads ``cur`` only. Broken rules add :data:`_FORBIDDEN` each to the objective and one unit
+    each to the excess.
+    """
+    tab, tours, terms = inst.tab, inst.tours, inst.terms
+    w0 = tab.layers + 1
+    state = cur[w0 + _STATE]
+    exc = cur[w0 + _EXC]
+    closing = 0.0
+    rwarp = 0.0
+    if state == 1.0:
+        prev = int(cur[w0 + _PREV])
+        excess = cur[w0 + _TLOAD] - inst.capacity[k]
+        if excess > 0.0:
+            exc += excess
+        if tab.return_to_depot:
+            back = _back(tab, cur, prev)
+            d_back = tab.base[prev, 0]
+            closing = terms.distance * d_back + terms.duration * (cur[0] + d_back - cur[w0 + _TDEP])
+            limit = tours.horizon[k]
+            rwarp = back - limit if back > limit else 0.0
+        else:
+            closing = terms.duration * (cur[0] - cur[w0 + _TDEP])
+    elif state == 2.0:
+        if tab.return_to_depot:
+            closing = cur[w0 + _PRET]
+            rwarp = cur[w0 + _PWARP]
+        else:
+            closing = cur[w0 + _PNORET]
+    viol = cur[w0 + _VIOL]
+    if viol > 0.0:
+        closing += _FORBIDDEN * viol
+        exc += viol
+    return closing, rwarp, exc
+
+
+@njit(cache=True, inline="always")
+def _tour_cost(inst, k, cur, pen):  # type: ignore[no-untyped-def]
+    """Penalised cost of slot ``k``'s walk ended at ``cur``."""
+    w0 = inst.tab.layers + 1
+    closing, rwarp, exc = _tour_end(inst, k, cur)
+    return cur[w0 + _OBJ] + closing + pen.time_warp * (cur[w0 + _WARP] + rwarp) + pen.capacity * exc
+
+
+@njit(cache=True)
+def _tour_totals(inst, k, route, cur):  # type: ignore[no-untyped-def]
+    """(objective, warp, capacity excess) of ``route`` (customers and markers) on slot ``k``, from scratch."""
+    _tour_start(inst, k, cur)
+    for t in range(route.shape[0]):
+        _tour_step(inst, k, route[t], cur)
+    w0 = inst.tab.layers + 1
+    closing, rwarp, exc = _tour_end(inst, k, cur)
+    return cur[w0 + _OBJ] + closing, cur[w0 + _WARP] + rwarp, exc
+
+
+@njit(cache=True)
+def _route_penalised_cost_tours(inst, route, slot, pen):  # type: ignore[no-untyped-def]
+    cur = np.empty(inst.tab.layers + 1 + TOUR_FIELDS)
+    obj, warp, exc = _tour_totals(inst, slot, route, cur)
+    return obj, warp, exc, obj + pen.time_warp * warp + pen.capacity * exc
+
+
+@njit(cache=True)
+def _plan_totals_tours(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
+    cur = np.empty(inst.tab.layers + 1 + TOUR_FIELDS)
+    obj = 0.0
+    warp = 0.0
+    exc = 0.0
+    m = 0
+    for k in range(rlen.shape[0]):
+        o, w, e = _tour_totals(inst, k, tour[m : m + rlen[k]], cur)
+        m += rlen[k]
+        obj += o
+        warp += w
+        exc += e
+    return obj, warp, exc, obj + pen.time_warp * warp + pen.capacity * exc
+
+
+@njit(cache=True)
+def _update_route_tours(inst, st, r):  # type: ignore[no-untyped-def]
+    """:func:`_update_route` for tours: every position keeps the whole cursor."""
+    routes, leave, objective, warp, load = st.routes, st.leave, st.objective, st.warp, st.load
+    route_of, position = st.route_of, st.position
+    w0 = inst.tab.layers + 1
+    width = leave.shape[2]
+    L = st.length[r]
+    routes[r, 0] = 0
+    _tour_start(inst, r, leave[r, 0])
+    objective[r, 0] = 0.0
+    warp[r, 0] = 0.0
+    load[r, 0] = 0.0
+    for p in range(1, L + 1):
+        cur = leave[r, p]
+        for g in range(width):
+            cur[g] = leave[r, p - 1, g]
+        v = routes[r, p]
+        _tour_step(inst, r, v, cur)
+        objective[r, p] = cur[w0 + _OBJ]
+        warp[r, p] = cur[w0 + _WARP]
+        load[r, p] = cur[w0 + _TLOAD]
+        if v > 0:
+            route_of[v] = r
+            position[v] = p
+    closing, rwarp, _exc = _tour_end(inst, r, leave[r, L])
+    st.closing[r] = closing
+    st.return_warp[r] = rwarp
+
+
+@njit(cache=True)
+def _route_cost_tours(inst, st, r, pen):  # type: ignore[no-untyped-def]
+    return _tour_cost(inst, r, st.leave[r, st.length[r]], pen)
+
+
+@njit(cache=True)
+def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
+    """:func:`_eval_mod` for tours: the cursor at ``i``, walked through ``ins`` and ``r[j..L]``.
+
+    The whole tail is walked (no early stop at re-synchronised layers): its later trips depend
+    on the loads and trip counts as well as on the departure layers.
+    """
+    routes, leave = st.routes, st.leave
+    width = buf.shape[0]
+    L = st.length[r]
+    for g in range(width):
+        buf[g] = leave[r, i, g]
+    for t in range(nins):
+        _tour_step(inst, r, ins[t], buf)
+    for p in range(j, L + 1):
+        _tour_step(inst, r, routes[r, p], buf)
+    return _tour_cost(inst, r, buf, pen)
+
+
+@njit(cache=True)
+def _state_totals_tours(inst, st, pen):  # type: ignore[no-untyped-def]
+    length, leave = st.length, st.leave
+    w0 = inst.tab.layers + 1
+    obj = 0.0
+    warp = 0.0
+    exc = 0.0
+    for r in range(length.shape[0]):
+        cur = leave[r, length[r]]
+        closing, rwarp, e = _tour_end(inst, r, cur)
+        obj += cur[w0 + _OBJ] + closing
+        warp += cur[w0 + _WARP] + rwarp
+        exc += e
+    return obj, warp, exc, obj + pen.time_warp * warp + pen.capacity * exc
+
+
+@njit(cache=True)
+def _canonical(inst, seq, m):  # type: ignore[no-untyped-def]
+    """Rewrite ``seq[:m]`` without the markers of empty trips, padded with markers to ``T − 1``; its length.
+
+    The same tour (an empty trip is no trip), so the same cost; every stored route has
+    ``T − 1`` markers, and a plan's tour keeps its length ``n + K·(T − 1)``.
+    """
+    out = 0
+    markers = 0
+    in_trip = False
+    for t in range(m):
+        v = seq[t]
+        if v == 0:
+            if in_trip:
+                seq[out] = 0
+                out += 1
+                markers += 1
+                in_trip = False
+        else:
+            seq[out] = v
+            out += 1
+            in_trip = True
+    while markers < inst.tours.max_trips - 1:
+        seq[out] = 0
+        out += 1
+        markers += 1
+    return out
+
+
+@njit(cache=True)
+def _marker_pass(inst, st, ws, pen):  # type: ignore[no-untyped-def]
+    """Move each reload marker of each route to every other position (split, merge, shift trips)."""
+    routes, length, seq = st.routes, st.length, ws.sequence
+    improved = False
+    for r in range(length.shape[0]):
+        L = length[r]
+        moved = False
+        for m in range(1, L + 1):
+            if moved:
+                break
+            if routes[r, m] != 0:
+                continue
+            for q in range(L + 1):
+                if q == m or q == m - 1:
+                    continue
+                _relocated(routes, L, r, m, q, 0, seq)
+                if _try_seq(inst, st, ws, pen, r, seq, L):
+                    moved = True
+                    improved = True
+                    break
+    return improved
+
+
+@njit(cache=True, inline="always")
+def _breaks_trip(inst, k, v, cur):  # type: ignore[no-untyped-def]
+    """Whether the split starts a new trip of slot ``k`` before ``v`` (full, or the first trip is the parcels')."""
+    tours = inst.tours
+    w0 = inst.tab.layers + 1
+    if cur[w0 + _STATE] != 1.0 or cur[w0 + _TRIPS] >= tours.max_trips:
+        return False
+    if tours.free_start[k] and cur[w0 + _TRIPS] == 1.0:
+        return True
+    return cur[w0 + _TLOAD] + inst.tab.demand[v] > inst.capacity[k] + TOLERANCE
+
+
+@njit(cache=True)
+def split_tours(inst, giant, pen, load_factor, tour_out, rlen_out):  # type: ignore[no-untyped-def]
+    """Split of a giant tour into the tours of the ``K`` slots (tours variant of :func:`split`).
+
+    Parcels on board go first on their vehicle's route (in the giant tour's order); the other
+    customers are cut, in order, into one (possibly empty) segment per slot by a Bellman
+    recursion over slots, exact for the penalised cost of these cuts. Within a segment a new
+    trip starts when the next customer would overload the vehicle (or after the parcels on board
+    of a vehicle away from the depot), while trips remain; the search then moves the markers.
+    Writes the routes (markers included, ``T − 1`` per route) into ``tour_out`` and their
+    lengths into ``rlen_out``; returns the penalised cost (``inf`` when the load limit leaves no
+    cut).
+    """
+    tab, tours = inst.tab, inst.tours
+    K = inst.capacity.shape[0]
+    n = giant.shape[0]
+    T = tours.max_trips
+    width = tab.layers + 1 + TOUR_FIELDS
+    free = np.empty(n, dtype=np.int64)
+    nf = 0
+    for t in range(n):
+        if tours.onboard[giant[t]] < 0:
+            free[nf] = giant[t]
+            nf += 1
+    pre = np.empty((K, width))
+    for k in range(K):
+        _tour_start(inst, k, pre[k])
+        for t in range(n):
+            if tours.onboard[giant[t]] == k:
+                _tour_step(inst, k, giant[t], pre[k])
+    f = np.full((K + 1, nf + 1), np.inf)
+    pred = np.full((K + 1, nf + 1), -1, dtype=np.int64)
+    f[0, 0] = 0.0
+    cur = np.empty(width)
+    max_load = load_factor * inst.capacity.max() * T
+    for k in range(K):
+        for i in range(nf + 1):
+            fk = f[k, i]
+            if fk == np.inf:
+                continue
+            for g in range(width):
+                cur[g] = pre[k, g]
+            c = fk + _tour_cost(inst, k, cur, pen)
+            if c < f[k + 1, i]:
+                f[k + 1, i] = c
+                pred[k + 1, i] = i
+            load = 0.0
+            for j in range(i, nf):
+                v = free[j]
+                if _breaks_trip(inst, k, v, cur):
+                    _tour_step(inst, k, 0, cur)
+                _tour_step(inst, k, v, cur)
+                load += tab.demand[v]
+                c = fk + _tour_cost(inst, k, cur, pen)
+                if c < f[k + 1, j + 1]:
+                    f[k + 1, j + 1] = c
+                    pred[k + 1, j + 1] = i
+                if load > max_load and j > i:
+                    break
+    for k in range(K):
+        rlen_out[k] = 0
+    total = f[K, nf]
+    if total == np.inf:
+        return np.inf
+    start = np.empty(K + 1, dtype=np.int64)
+    start[K] = nf
+    for k in range(K, 0, -1):
+        start[k - 1] = pred[k, start[k]]
+    m = 0
+    for k in range(K):
+        first = m
+        for g in range(width):
+            cur[g] = pre[k, g]
+        for t in range(n):
+            if tours.onboard[giant[t]] == k:
+                tour_out[m] = giant[t]
+                m += 1
+        for j in range(start[k], start[k + 1]):
+            v = free[j]
+            if _breaks_trip(inst, k, v, cur):
+                _tour_step(inst, k, 0, cur)
+                tour_out[m] = 0
+                m += 1
+            _tour_step(inst, k, v, cur)
+            tour_out[m] = v
+            m += 1
+        m = first + _canonical(inst, tour_out[first:], m - first)
+        rlen_out[k] = m - first
+    return total
+
+
+# The tour kernels are reached through stubs, as the weighted twins are: for an instance whose
+# ``tours`` is typed ``None`` they compile to a constant, so the other variants neither run nor
+# compile the tour walk.
+
+
+def _no_tours(inst) -> bool:  # type: ignore[no-untyped-def]
+    """Whether the numba type ``inst`` is a :class:`SearchInstance` without tours."""
+    if not isinstance(inst, types.BaseNamedTuple):
+        return True
+    fields, members = getattr(inst, "fields", ()), getattr(inst, "types", ())
+    return "tours" not in fields or isinstance(members[fields.index("tours")], types.NoneType)
+
+
+def _eval_mod_tours_call(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
+    """:func:`_eval_mod_tours` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_eval_mod_tours_call)
+def _eval_mod_tours_call_impl(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, r, i, ins, nins, j, buf, pen: 0.0
+    return lambda inst, st, r, i, ins, nins, j, buf, pen: _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen)
+
+
+def _update_route_tours_call(inst, st, r):  # type: ignore[no-untyped-def]
+    """:func:`_update_route_tours` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_update_route_tours_call)
+def _update_route_tours_call_impl(inst, st, r):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, r: None
+    return lambda inst, st, r: _update_route_tours(inst, st, r)
+
+
+def _route_cost_tours_call(inst, st, r, pen):  # type: ignore[no-untyped-def]
+    """:func:`_route_cost_tours` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_route_cost_tours_call)
+def _route_cost_tours_call_impl(inst, st, r, pen):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, r, pen: 0.0
+    return lambda inst, st, r, pen: _route_cost_tours(inst, st, r, pen)
+
+
+def _state_totals_tours_call(inst, st, pen):  # type: ignore[no-untyped-def]
+    """:func:`_state_totals_tours` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_state_totals_tours_call)
+def _state_totals_tours_call_impl(inst, st, pen):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, pen: (0.0, 0.0, 0.0, 0.0)
+    return lambda inst, st, pen: _state_totals_tours(inst, st, pen)
+
+
+def _plan_totals_tours_call(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
+    """:func:`_plan_totals_tours` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_plan_totals_tours_call)
+def _plan_totals_tours_call_impl(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, tour, rlen, pen: (0.0, 0.0, 0.0, 0.0)
+    return lambda inst, tour, rlen, pen: _plan_totals_tours(inst, tour, rlen, pen)
+
+
+def _route_penalised_cost_tours_call(inst, route, slot, pen):  # type: ignore[no-untyped-def]
+    """:func:`_route_penalised_cost_tours` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_route_penalised_cost_tours_call)
+def _route_penalised_cost_tours_call_impl(inst, route, slot, pen):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, route, slot, pen: (0.0, 0.0, 0.0, 0.0)
+    return lambda inst, route, slot, pen: _route_penalised_cost_tours(inst, route, slot, pen)
+
+
+def _canonical_call(inst, seq, m):  # type: ignore[no-untyped-def]
+    """:func:`_canonical` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_canonical_call)
+def _canonical_call_impl(inst, seq, m):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, seq, m: m
+    return lambda inst, seq, m: _canonical(inst, seq, m)
+
+
+def _marker_pass_call(inst, st, ws, pen):  # type: ignore[no-untyped-def]
+    """:func:`_marker_pass` where the variant has it (compiled code only)."""
+    raise NotImplementedError
+
+
+@overload(_marker_pass_call)
+def _marker_pass_call_impl(inst, st, ws, pen):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, ws, pen: False
+    return lambda inst, st, ws, pen: _marker_pass(inst, st, ws, pen)
+
+
+def _after_marker_call(inst, st, r, p):  # type: ignore[no-untyped-def]
+    """Whether position ``p > 1`` of route ``r`` follows a reload marker (never without tours)."""
+    raise NotImplementedError
+
+
+@overload(_after_marker_call)
+def _after_marker_call_impl(inst, st, r, p):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, r, p: False
+    return lambda inst, st, r, p: p > 1 and st.routes[r, p - 1] == 0
+
+
+def _unused_call(inst, st, r):  # type: ignore[no-untyped-def]
+    """Whether route ``r`` serves nobody (only markers); a length test suffices without tours."""
+    raise NotImplementedError
+
+
+@overload(_unused_call)
+def _unused_call_impl(inst, st, r):  # type: ignore[no-untyped-def]
+    if _no_tours(inst):
+        return lambda inst, st, r: False
+    return lambda inst, st, r: st.routes[r, 1] == 0

@@ -27,7 +27,9 @@ IntArray = NDArray[np.int64]
 class Individual:
     """A solution: ``tour`` (customers in route order) cut into routes of lengths ``rlen``.
 
-    Route ``k`` runs on vehicle slot ``k`` (slots sorted by decreasing capacity).
+    Route ``k`` runs on vehicle slot ``k`` (slots sorted by decreasing capacity). With tours a
+    route is the slot's whole tour, its trips separated by reload markers (``0``); a customer
+    before a marker has no successor, one after it no predecessor, as at a route's ends.
     """
 
     tour: IntArray
@@ -77,9 +79,28 @@ class Individual:
                 m += length
         return out
 
+    def trips(self) -> list[tuple[int, list[int]]]:
+        """``(slot, trip)`` for every non-empty trip, in route and trip order (tours)."""
+        out: list[tuple[int, list[int]]] = []
+        m = 0
+        for slot, length in enumerate(self.rlen.tolist()):
+            trip: list[int] = []
+            for c in self.tour[m : m + length].tolist():
+                if c:
+                    trip.append(c)
+                elif trip:
+                    out.append((slot, trip))
+                    trip = []
+            if trip:
+                out.append((slot, trip))
+            m += length
+        return out
+
     def giant_tour(self) -> IntArray:
-        """The customers in route order (the chromosome)."""
-        return self.tour
+        """The customers in route order (the chromosome), reload markers left out."""
+        if np.all(self.tour):
+            return self.tour
+        return self.tour[self.tour > 0]
 
 
 def broken_pairs_distance(a: Individual, b: Individual) -> float:

@@ -73,7 +73,8 @@ class Split:
     """Optimal cut of a giant tour into at most ``K`` routes for the penalised cost.
 
     Routes are tried while their load is at most ``load_factor`` times the largest capacity;
-    when that leaves no way to cut the tour, the limit is lifted.
+    when that leaves no way to cut the tour, the limit is lifted. With tours
+    (``inst.tours``) every slot gets a tour of trips (:func:`rccvrptw.hgs.kernels.split_tours`).
     """
 
     def __init__(self, inst: SearchInstance, load_factor: float) -> None:
@@ -83,6 +84,11 @@ class Split:
     def __call__(self, tour: IntArray, cost_evaluator: CostEvaluator) -> Individual:
         inst = self.inst
         rlen = np.zeros(inst.num_slots, dtype=np.int64)
+        if inst.tours is not None:
+            routes = np.zeros(inst.num_customers + inst.num_slots * inst.markers, dtype=np.int64)
+            if not math.isfinite(kernels.split_tours(inst, tour, cost_evaluator, self.load_factor, routes, rlen)):
+                kernels.split_tours(inst, tour, cost_evaluator, math.inf, routes, rlen)
+            return individual(inst, routes, rlen, cost_evaluator)
         cost = kernels.split(inst, tour, cost_evaluator, self.load_factor, rlen)
         if not math.isfinite(cost):
             kernels.split(inst, tour, cost_evaluator, math.inf, rlen)
@@ -90,7 +96,10 @@ class Split:
 
 
 def constructed(inst: SearchInstance, noise: NDArray[np.float64], cost_evaluator: CostEvaluator) -> Individual:
-    """A plan of the nearest-feasible construction, ties broken by ``noise`` (one value per node)."""
+    """A plan of the nearest-feasible construction, ties broken by ``noise`` (one value per node).
+
+    Single-wave data only (``inst.tours is None``): the construction knows no trips or starts.
+    """
     tour = np.zeros(inst.num_customers, dtype=np.int64)
     rlen = np.zeros(inst.num_slots, dtype=np.int64)
     nearest_feasible_routes(inst, noise, tour, rlen)

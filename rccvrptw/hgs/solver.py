@@ -26,7 +26,7 @@ from rccvrptw.hgs.statistics import IterationRecord
 from rccvrptw.hgs.stop import MaxIterations, MaxRuntime, MultipleCriteria, NoImprovement
 from rccvrptw.methods import Context, StoppingCriterion
 from rccvrptw.objective import Objective
-from rccvrptw.problem import ProblemData
+from rccvrptw.problem import ProblemData, VehicleStart
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
 
@@ -42,6 +42,7 @@ _DISPLAY_EVERY = 0.5
 
 _COMPILE_TIME: list[float] = []
 _WEIGHTED_COMPILE_TIME: list[float] = []
+_TOURS_COMPILE_TIME: list[float] = []
 
 
 @dataclass(frozen=True)
@@ -75,20 +76,16 @@ class HgsInfo:
 
 
 def supports(data: ProblemData) -> str | None:
-    """HGS handles nominal, box and budget uncertainty, any fleet and every weighted objective.
+    """HGS handles nominal, box and budget uncertainty, any fleet, tours and every weighted objective.
 
     Every term of :class:`~rccvrptw.objective.Objective` is evaluated by the kernels as the
-    evaluator defines it; delayed departures are refused (every route leaves at 0 here), and
-    so are term limits (``Objective.limits``).
+    evaluator defines it, for single trips from the depot at 0 and for tours of several trips
+    from mid-shift starts (``max_trips``, reload times, shift ends, ``starts``); delayed
+    departures are refused (routes leave when their vehicle can), and so are term limits
+    (``Objective.limits``).
     """
     if data.objective.delayed_departure:
         return DELAYED_DEPARTURE
-    if not data.is_single_wave:
-        return (
-            "method 'hgs' plans one trip per vehicle from the depot at time 0, not tours of several trips "
-            "or vehicles starting mid-shift (max_trips > 1, reload times, shift ends, starts); "
-            "use method='enumerate' (tiny instances), or plan a single wave"
-        )
     if data.objective.limits:
         return (
             f"method 'hgs' optimises weighted terms, not term limits ({data.objective.describe()}): "
@@ -101,7 +98,9 @@ def supports(data: ProblemData) -> str | None:
 # ---------------------------------------------------------------------- compilation
 
 
-def compile_kernels(announce: Callable[[str], None] | None = None, *, weighted: bool = False) -> float:
+def compile_kernels(
+    announce: Callable[[str], None] | None = None, *, weighted: bool = False, tours: bool = False
+) -> float:
     """Compile (or load from numba's cache) every kernel on a tiny instance; seconds spent.
 
     The first call in a process pays the cost; later calls return 0. The search's time
@@ -109,23 +108,36 @@ def compile_kernels(announce: Callable[[str], None] | None = None, *, weighted: 
     through ``announce`` (see :func:`rccvrptw.compiled.announce_compile`). ``weighted``
     prepares the kernels' variant for objectives other than the seed's instead
     (:class:`~rccvrptw.hgs.instance.SearchInstance` ``composite``), compiled separately so that
-    the seed's search keeps its plain loops.
+    the seed's search keeps its plain loops. ``tours`` prepares the variant for tours of several
+    trips and mid-shift starts (``inst.tours``), compiled separately again.
     """
-    done = _WEIGHTED_COMPILE_TIME if weighted else _COMPILE_TIME
+    done = _TOURS_COMPILE_TIME if tours else _WEIGHTED_COMPILE_TIME if weighted else _COMPILE_TIME
     if done:
         return 0.0
     dispatchers: tuple[object, ...] = (kernels.local_search, kernels.split, nearest_feasible_routes)
-    if weighted:  # the twins exist only in the weighted variant: their cache says whether it is compiled
+    if tours:  # as for the weighted twins, the tour kernels' cache says whether the variant is compiled
+        dispatchers = (kernels.local_search, kernels.split_tours, kernels._eval_mod_tours, kernels._update_route_tours)
+    elif weighted:  # the twins exist only in the weighted variant: their cache says whether it is compiled
         dispatchers += (kernels._eval_mod_weighted, kernels._update_route_weighted, kernels._split_from_weighted)
-    what = "the search kernels for weighted objectives" if weighted else "the search kernels"
+    what = (
+        "the search kernels for tours"
+        if tours
+        else "the search kernels for weighted objectives"
+        if weighted
+        else "the search kernels"
+    )
     announce_compile(dispatchers, what, "a minute", announce)
     t0 = time.perf_counter()
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]])
     tiny = ProblemData.from_coordinates(
         pts, ready=[0, 0, 1, 0, 0], due=[50, 9, 9, 9, 9], capacity=[3, 2], epsilon=0.5, budget=1
     )
-    if weighted:
+    if weighted or tours:
         tiny = tiny.replace(objective=Objective(latency=1, idle=1, distance=1, duration=1))
+    if tours:
+        row = np.array([1.0, 0.5, 1.0, 2.0, 1.0])
+        away = VehicleStart(time=1.0, travel_time=row, deviation=np.full(5, 0.5), onboard=(1,))
+        tiny = tiny.replace(max_trips=2, reload_time=0.5, starts=[away, VehicleStart()])
     _exercise(search_instance(tiny), CostEvaluator(1.0, 1.0))
     elapsed = time.perf_counter() - t0
     done.append(elapsed)
@@ -140,6 +152,14 @@ def _exercise(inst: SearchInstance, cost: CostEvaluator) -> None:
     st, ws = route_state(inst), workspace(inst)
     tour = np.arange(1, inst.num_customers + 1, dtype=np.int64)
     rlen = np.zeros(inst.num_slots, dtype=np.int64)
+    if inst.tours is not None:
+        routes = np.zeros(inst.num_customers + inst.num_slots * inst.markers, dtype=np.int64)
+        kernels.split_tours(inst, tour, cost, 1.5, routes, rlen)
+        kernels.plan_totals(inst, routes, rlen, cost)
+        kernels.local_search(inst, st, ws, routes, rlen, tour.copy(), cost, True)
+        kernels.route_penalised_cost(inst, routes[: rlen[0]].copy(), 0, cost)
+        kernels.eval_move(inst, st, 0, 0, tour[:1].copy(), 1, cost)
+        return
     kernels.split(inst, tour, cost, 1.5, rlen)
     kernels.plan_totals(inst, tour, rlen, cost)
     kernels.local_search(inst, st, ws, tour, rlen, tour.copy(), cost, True)
@@ -160,7 +180,9 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     combine (the first met stops the search).
     """
     table = _display_table(data) if ctx.display else None
-    compile_s = compile_kernels(announce=None if table is None else table.say, weighted=not data.latency_only)
+    compile_s = compile_kernels(
+        announce=None if table is None else table.say, weighted=not data.latency_only, tours=not data.is_single_wave
+    )
     deadline = _deadline(ctx, compile_s)
     stop = _stopping(params, ctx, deadline)
     components = params.components
@@ -188,7 +210,7 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     )
     outcome.statistics.move_evaluations = info.move_evaluations
     outcome.statistics.local_search_time_s = info.local_search_time_s
-    result = _result(data, outcome, info)
+    result = _result(data, inst, outcome, info)
     if table is not None:
         _report_end(table, outcome, result)
     return result
@@ -280,10 +302,12 @@ def _report_end(table: ProgressTable, outcome: RunResult, result: Result) -> Non
 def _from_solution(
     data: ProblemData, inst: SearchInstance, solution: Solution, penalties: PenaltyManager
 ) -> Individual:
-    """The individual of a given plan (routes matched to vehicle slots by load)."""
+    """The individual of a given plan (routes matched to vehicle slots by load; with tours, by its vehicles)."""
     routes = [list(r) for r in solution.routes]
     if sorted(c for r in routes for c in r) != list(data.customers):
         raise InputError("initial_solution: must visit every customer exactly once (internal indices 1..n)")
+    if inst.tours is not None:
+        return _tours_from_solution(data, inst, solution, penalties)
     if len(routes) > inst.num_slots:
         raise InputError(f"initial_solution: {len(routes)} routes but only {inst.num_slots} usable vehicles")
     vehicles = assign_vehicles(data, [float(data.demand[r].sum()) for r in routes])
@@ -299,7 +323,56 @@ def _from_solution(
     return individual(inst, tour, rlen, penalties.cost_evaluator())
 
 
-def _result(data: ProblemData, outcome: RunResult, info: HgsInfo) -> Result:
+def _tours_from_solution(
+    data: ProblemData, inst: SearchInstance, solution: Solution, penalties: PenaltyManager
+) -> Individual:
+    """The individual of a given plan with tours: each vehicle's trips on its slot, separated by markers.
+
+    A plan without ``vehicles`` is accepted when the fleet is interchangeable (every route is
+    then one vehicle's only trip, matched by load). Rules of trips and parcels on board are the
+    search's to restore: a plan breaking them starts as an infeasible individual.
+    """
+    if solution.vehicles is None:
+        if not data.interchangeable:
+            raise InputError(
+                "initial_solution: the vehicles differ (starts, parcels on board, reload times or shift ends); "
+                "say which vehicle drives each route (Solution(routes, vehicles=...))"
+            )
+        if solution.num_routes > data.num_vehicles:
+            raise InputError(
+                f"initial_solution: {solution.num_routes} routes but only {data.num_vehicles} vehicles "
+                "(give vehicles=... for several trips per vehicle)"
+            )
+        owners = assign_vehicles(data, [float(data.demand[list(r)].sum()) for r in solution.routes])
+        solution = Solution(solution.routes, owners)
+    tours = solution.tours(data.num_vehicles)
+    for v, trips in enumerate(tours):
+        if len(trips) > data.max_trips:
+            raise InputError(
+                f"initial_solution: vehicle {v} drives {len(trips)} trips, more than max_trips={data.max_trips}"
+            )
+    markers = inst.markers
+    tour: list[int] = []
+    rlen = np.zeros(inst.num_slots, dtype=np.int64)
+    for k, v in enumerate(inst.vehicle.tolist()):
+        route: list[int] = []
+        for t, trip in enumerate(tours[v]):
+            route += ([0] if t else []) + list(trip)
+        route += [0] * (markers - max(0, len(tours[v]) - 1))
+        tour += route
+        rlen[k] = len(route)
+    return individual(inst, np.array(tour, dtype=np.int64), rlen, penalties.cost_evaluator())
+
+
+def _plan(inst: SearchInstance, ind: Individual) -> Solution:
+    """The plan of an individual: its routes, and with tours which vehicle drives each trip."""
+    if inst.tours is None:
+        return Solution(ind.routes())
+    trips = ind.trips()
+    return Solution([trip for _, trip in trips], [int(inst.vehicle[slot]) for slot, _ in trips])
+
+
+def _result(data: ProblemData, inst: SearchInstance, outcome: RunResult, info: HgsInfo) -> Result:
     """The best plan the evaluator accepts (re-checked through :func:`rccvrptw.evaluate.verified`)."""
     none_found = Result(
         data=data,
@@ -312,7 +385,7 @@ def _result(data: ProblemData, outcome: RunResult, info: HgsInfo) -> Result:
     )
     best = outcome.best
     for cand in ([best] if best is not None else []) + [m for m in outcome.feasible if m is not best]:
-        ev = verified(data, Solution(cand.routes()), cand.objective, "hgs", feasible=False)
+        ev = verified(data, _plan(inst, cand), cand.objective, "hgs", feasible=False)
         if ev.feasible:
             return dataclasses.replace(
                 none_found,
