@@ -73,7 +73,7 @@ def _node_name(i: int, labels: IntArray) -> str:
     return "depot" if i == 0 else f"customer {labels[i]}"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class VehicleStart:
     """Where, when and with what a vehicle begins its shift (default: at the depot at time 0, empty).
 
@@ -103,12 +103,26 @@ class VehicleStart:
     drive is not part of the objective.
     """
 
-    time: float = 0.0
-    travel_time: FloatArray | None = None
-    deviation: FloatArray | None = None
-    onboard: tuple[int, ...] = ()
+    time: float
+    travel_time: FloatArray | None
+    deviation: FloatArray | None
+    onboard: tuple[int, ...]
 
-    def __post_init__(self) -> None:
+    def __init__(
+        self,
+        time: float = 0.0,
+        travel_time: ArrayLike | None = None,
+        deviation: ArrayLike | None = None,
+        onboard: Sequence[int] = (),
+    ) -> None:
+        set_ = object.__setattr__
+        set_(self, "time", time)
+        set_(self, "travel_time", travel_time)
+        set_(self, "deviation", deviation)
+        set_(self, "onboard", onboard)
+        self._validate()
+
+    def _validate(self) -> None:
         t = self.time
         if isinstance(t, bool) or not isinstance(t, int | float | np.floating | np.integer):
             raise InputError(f"start: time must be a number, got {t!r}")
@@ -652,20 +666,25 @@ class ProblemData:
 
     @property
     def is_single_wave(self) -> bool:
-        """One trip per vehicle, every vehicle at the depot at time 0 and empty (the seed's problem)."""
-        return self.max_trips == 1 and all(st.is_default for st in self.starts)
+        """The seed's problem: one trip per vehicle, every vehicle at the depot at time 0 and empty.
+
+        (Shift ends earlier than the depot's due time count only with ``return_to_depot``.)
+        """
+        shifts_bind = self.return_to_depot and bool(np.any(self.shift_end < self.due[0]))
+        return self.max_trips == 1 and all(st.is_default for st in self.starts) and not shifts_bind
 
     @property
     def interchangeable(self) -> bool:
-        """Whether vehicles differ in capacity only (same start, reload time and shift end).
+        """Whether vehicles differ in capacity only (same start, and reload times and shift ends where they matter).
 
         Plans for such a fleet need not say which vehicle drives which route.
         """
         first = self.starts[0].key()
+        horizons = np.minimum(self.shift_end, self.due[0])
         return (
             all(st.key() == first and not st.onboard for st in self.starts)
-            and bool(np.all(self.reload_time == self.reload_time[0]))
-            and bool(np.all(self.shift_end == self.shift_end[0]))
+            and (self.max_trips == 1 or bool(np.all(self.reload_time == self.reload_time[0])))
+            and ((self.max_trips == 1 and not self.return_to_depot) or bool(np.all(horizons == horizons[0])))
         )
 
     def vehicle_horizon(self, vehicle: int) -> float:
