@@ -3,6 +3,11 @@
 Each is a ``NamedTuple`` of arrays (numba passes them to ``@njit`` functions as they are).
 :class:`SearchInstance` is built once per run from the instance and handed to every kernel;
 :class:`RouteState` and :class:`Workspace` are the mutable arrays of the local search.
+
+With tours (data that is not ``is_single_wave``) every vehicle is a slot, :class:`Tours` holds
+its trips, reloads, shift end and start, a route holds ``T − 1`` reload markers (node ``0``)
+and each row of ``RouteState.leave`` is a whole cursor of the tour walk (the departure layers,
+then :data:`TOUR_FIELDS` scalars; ``rccvrptw.hgs.kernels``).
 """
 
 from __future__ import annotations

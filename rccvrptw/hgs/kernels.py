@@ -31,6 +31,15 @@ inserted nodes and the original tail, stopping as soon as the departure layers a
 the stored ones: the rest of the route is then unchanged and its stored data are added.
 This is the schedule algebra's concatenation where the problem allows it; latency with
 waiting is not a sum of arc costs, so no cheaper decomposition exists in general.
+
+**Tours** (several trips, reloads, shift ends, mid-shift starts; ``inst.tours`` not ``None``):
+a route is one vehicle's whole tour, its trips separated by ``T − 1`` reload markers (node
+``0``) that the moves carry like customers, plus a marker pass (:func:`_marker_pass`); its cost
+is a walk of a cursor over customers and markers (:func:`_tour_step`, see the section "tours"
+below), and the split cuts a giant tour into the slots' tours (:func:`split_tours`). The tour
+kernels are a third variant, decided by the numba type of ``inst.tours`` and reached through
+stubs as the weighted twins are (the tour variant runs inside the weighted one), so the
+single-wave variants neither run nor compile them.
 """
 
 from __future__ import annotations
@@ -1340,7 +1349,9 @@ def _canonical(inst, seq, m):  # type: ignore[no-untyped-def]
     """Rewrite ``seq[:m]`` without the markers of empty trips, padded with markers to ``T − 1``; its length.
 
     The same tour (an empty trip is no trip), so the same cost; every stored route has
-    ``T − 1`` markers, and a plan's tour keeps its length ``n + K·(T − 1)``.
+    ``T − 1`` markers, and a plan's tour keeps its length ``n + K·(T − 1)``. A route of more
+    than ``T`` trips (a broken rule, never an improving move from a route that keeps them) has
+    its last trips merged.
     """
     out = 0
     markers = 0
@@ -1361,6 +1372,17 @@ def _canonical(inst, seq, m):  # type: ignore[no-untyped-def]
         seq[out] = 0
         out += 1
         markers += 1
+    if markers > inst.tours.max_trips - 1:  # too many trips (only after breaking a rule): merge the last ones
+        seen = 0
+        m = out
+        out = 0
+        for t in range(m):
+            if seq[t] == 0:
+                seen += 1
+                if seen >= inst.tours.max_trips:
+                    continue
+            seq[out] = seq[t]
+            out += 1
     return out
 
 

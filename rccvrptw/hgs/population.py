@@ -105,7 +105,7 @@ class Individual:
 
 def broken_pairs_distance(a: Individual, b: Individual) -> float:
     """Share of customers whose neighbours (predecessor/successor) differ between ``a`` and ``b``."""
-    n = a.tour.shape[0]
+    n = int(np.count_nonzero(a.tour))  # the customers (reload markers left out)
     sa, pa, sb, pb = a.succ[1:], a.pred[1:], b.succ[1:], b.pred[1:]
     diff = np.count_nonzero((sa != sb) & (sa != pb)) + np.count_nonzero((pa == 0) & (pb != 0) & (sb != 0))
     return float(diff) / max(n, 1)

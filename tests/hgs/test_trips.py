@@ -1,13 +1,12 @@
 """HGS with tours: several trips per vehicle, reload times, shift ends and mid-shift starts.
 
-The kernels' tour walk is pinned to the evaluator (route costs, move evaluation, totals), and
-the search to an oracle: every tour of every vehicle, enumerated and judged by
-:func:`rccvrptw.evaluate.evaluate`.
+The kernels' tour walk is pinned to the evaluator (route costs, move evaluation, totals, on
+plans drawn by :func:`rccvrptw.testing.tour_plans`), and the search to enumeration (the
+oracle) on drawn tiny instances with trips and starts, nominal, box and budget.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
@@ -16,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import rccvrptw as rc
+from rccvrptw import testing
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.hgs import CostEvaluator, compile_kernels, kernels, search_instance, solve_hgs
@@ -84,12 +84,23 @@ def tour_instance(seed: int, n: int, k: int, *, uncertainty: str = "nominal", we
         shift_end=shift_end,
         starts=starts,
         objective=objective,
-        **({} if priority is None else {"priority": priority}),
     )
-    return data
+    return data if priority is None else data.replace(priority=priority)
 
 
-instances = st.builds(
+#: Drawn tiny instances with trips and starts (3–5 customers, 1–2 vehicles, capacity 2–4).
+drawn = testing.instances(
+    min_customers=3,
+    max_customers=5,
+    max_vehicles=2,
+    uncertainty=("nominal", "box", "budget"),
+    return_to_depot=None,
+    trips=True,
+    starts=True,
+)
+
+#: Own tiny instances (capacity 1–3, free starts with deviations, weighted objectives).
+built = st.builds(
     tour_instance,
     seed=st.integers(0, 2**32 - 1),
     n=st.integers(3, 5),
@@ -98,87 +109,29 @@ instances = st.builds(
     weighted=st.booleans(),
 )
 
-
-# ---------------------------------------------------------------------- the oracle
-
-
-def _trip_cuts(seq: tuple[int, ...], max_trips: int) -> list[list[tuple[int, ...]]]:
-    """Every way to cut ``seq`` into at most ``max_trips`` non-empty trips."""
-    out = []
-    m = len(seq)
-    for cuts in range(min(max_trips, max(m, 1))):
-        for points in itertools.combinations(range(1, m), cuts):
-            bounds = [0, *points, m]
-            out.append([seq[a:b] for a, b in itertools.pairwise(bounds)])
-    return out
-
-
-def _vehicle_tours(data: rc.ProblemData, v: int, subset: tuple[int, ...]) -> list[list[tuple[int, ...]]]:
-    """The tours of vehicle ``v`` over ``subset`` that keep its capacity and its parcels on board."""
-    start = data.starts[v]
-    onboard = set(start.onboard)
-    if not onboard <= set(subset):
-        return []
-    cap = float(data.capacity[v])
-    out = []
-    for perm in itertools.permutations(subset):
-        for trips in _trip_cuts(perm, data.max_trips) if perm else [[]]:
-            if any(float(data.demand[list(t)].sum()) > cap + 1e-9 for t in trips):
-                continue
-            if onboard and not onboard <= set(trips[0]):
-                continue
-            if onboard and not start.at_depot and set(trips[0]) != onboard:
-                continue
-            out.append(trips)
-    return out
-
-
-def _about(reason: str, v: int) -> bool:
-    """Whether a reason of a plan holding vehicle ``v``'s tour alone is about that tour."""
-    if "not visited" in reason:
-        return False
-    return not reason.startswith("vehicle ") or reason.startswith(f"vehicle {v}:")
+instances = st.one_of(drawn, built)
 
 
 def oracle(data: rc.ProblemData) -> float:
-    """The least objective over every feasible plan (``inf`` when none is)."""
-    n, k = data.num_customers, data.num_vehicles
-    best_for: dict[tuple[int, tuple[int, ...]], float] = {}
-
-    def best(v: int, subset: tuple[int, ...]) -> float:
-        key = (v, subset)
-        if key not in best_for:
-            value = math.inf
-            for trips in _vehicle_tours(data, v, subset):
-                tours: list[list[tuple[int, ...]]] = [[] for _ in range(k)]
-                tours[v] = trips
-                ev = evaluate(data, Solution.from_tours(tours))
-                if not [r for r in ev.reasons if _about(r, v)]:
-                    value = min(value, ev.objective)
-            best_for[key] = value
-        return best_for[key]
-
-    result = math.inf
-    for owner in itertools.product(range(k), repeat=n):
-        total = 0.0
-        for v in range(k):
-            total += best(v, tuple(c for c in range(1, n + 1) if owner[c - 1] == v))
-            if total >= result:
-                break
-        result = min(result, total)
-    return result
+    """The least objective over every feasible plan (enumeration; ``inf`` when none is)."""
+    res = rc.solve(data, "enumerate")
+    return math.inf if res.objective is None else float(res.objective)
 
 
 # ---------------------------------------------------------------------- kernels against the evaluator
 
 
-def _random_plan(data: rc.ProblemData, rng: np.random.Generator) -> list[list[list[int]]]:
-    """Random tours (every customer once, at most ``max_trips`` trips per vehicle, rules of the fleet ignored)."""
-    k = data.num_vehicles
-    tours: list[list[list[int]]] = [[[] for _ in range(data.max_trips)] for _ in range(k)]
-    for c in rng.permutation(np.arange(1, data.num_customers + 1)).tolist():
-        tours[int(rng.integers(k))][int(rng.integers(data.max_trips))].append(c)
-    return tours
+@st.composite
+def instances_with_tours(draw: st.DrawFn) -> tuple[rc.ProblemData, list[list[list[int]]]]:
+    """An instance and a plan of at most ``max_trips`` trips per vehicle (other rules not kept)."""
+    data = draw(instances)
+    plan = draw(testing.tour_plans(data))
+    tours = [[list(t) for t in trips] for trips in plan.tours(data.num_vehicles)]
+    for trips in tours:  # the search holds at most max_trips trips per vehicle: merge the last ones
+        while len(trips) > data.max_trips:
+            last = trips.pop()
+            trips[-1] += last
+    return data, tours
 
 
 def _routes_of(inst, tours: list[list[list[int]]]) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[no-untyped-def]
@@ -194,32 +147,17 @@ def _routes_of(inst, tours: list[list[list[int]]]) -> tuple[np.ndarray, np.ndarr
     return np.array(tour, dtype=np.int64), np.array(rlen, dtype=np.int64)
 
 
-def _rules_kept(data: rc.ProblemData, tours: list[list[list[int]]]) -> bool:
-    for v, trips in enumerate(tours):
-        st_ = data.starts[v]
-        done = [t for t in trips if t]
-        if st_.onboard and (not done or not set(st_.onboard) <= set(done[0])):
-            return False
-        if st_.onboard and not st_.at_depot and set(done[0]) != set(st_.onboard):
-            return False
-    return True
-
-
 @SETTINGS
-@given(instances, st.integers(0, 2**32 - 1))
-def test_tour_costs_are_the_evaluators(data: rc.ProblemData, seed: int) -> None:
-    """A plan of tours the search holds costs exactly what the evaluator says, and is feasible when it is."""
+@given(instances_with_tours())
+def test_tour_costs_are_the_evaluators(case: tuple[rc.ProblemData, list[list[list[int]]]]) -> None:
+    """A plan of tours costs in the kernels exactly what the evaluator says; feasible exactly when it is."""
+    data, tours = case
     inst = search_instance(data)
-    rng = np.random.default_rng(seed)
-    tours = _random_plan(data, rng)
     tour, rlen = _routes_of(inst, tours)
     pen = CostEvaluator(10.0, 10.0)
     obj, warp, exc, cost = kernels.plan_totals(inst, tour, rlen, pen)
     ev = evaluate(data, Solution.from_tours(tours))
-    rules = _rules_kept(data, tours)
-    feasible_search = warp <= 1e-6 and exc <= 1e-6
-    assert feasible_search == ev.feasible
-    assert rules or exc >= 1.0
+    assert (warp <= 1e-6 and exc <= 1e-6) == ev.feasible, ev.reasons
     if ev.feasible:
         assert obj == pytest.approx(ev.objective, rel=1e-9, abs=1e-9)
         assert cost == pytest.approx(ev.objective, rel=1e-9, abs=1e-9)
@@ -229,12 +167,13 @@ def test_tour_costs_are_the_evaluators(data: rc.ProblemData, seed: int) -> None:
 
 
 @SETTINGS
-@given(instances, st.integers(0, 2**32 - 1))
-def test_tour_move_evaluation_is_exact(data: rc.ProblemData, seed: int) -> None:
+@given(instances_with_tours(), st.integers(0, 2**32 - 1))
+def test_tour_move_evaluation_is_exact(case: tuple[rc.ProblemData, list[list[list[int]]]], seed: int) -> None:
     """``eval_move`` of a rewrite (markers included) is the rewritten route's cost from scratch."""
+    data, tours = case
     inst = search_instance(data)
     rng = np.random.default_rng(seed)
-    tour, rlen = _routes_of(inst, _random_plan(data, rng))
+    tour, rlen = _routes_of(inst, tours)
     st_ = route_state(inst)
     kernels.load_state(inst, st_, tour, rlen)
     pen = CostEvaluator(float(rng.uniform(0.5, 50)), float(rng.uniform(0.5, 50)))
