@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 import rccvrptw as rc
 from rccvrptw import testing
+from rccvrptw.cli import main
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.hgs import CostEvaluator, compile_kernels, kernels, search_instance, solve_hgs
@@ -23,6 +24,7 @@ from rccvrptw.hgs.instance import route_state
 from rccvrptw.hgs.solver import supports
 from rccvrptw.objective import Objective
 from rccvrptw.problem import VehicleStart
+from tests.conftest import PB_DIR
 
 compile_kernels(tours=True)
 
@@ -256,3 +258,23 @@ def test_warm_start_without_vehicles_needs_an_interchangeable_fleet() -> None:
     data = data.replace(starts=[VehicleStart(time=3.0), VehicleStart()])
     with pytest.raises(InputError, match="which vehicle"):
         solve_hgs(data, initial_solution=[[1, 2], [3, 4]], max_iterations=5, seed=0)
+
+
+def test_warm_start_with_too_many_trips_is_an_input_error() -> None:
+    data = tour_instance(5, 5, 2).replace(starts=None, max_trips=2, reload_time=1.0)
+    plan = Solution.from_tours([[(1,), (2,), (3,)], [(4, 5)]])
+    with pytest.raises(InputError, match="more than max_trips=2"):
+        solve_hgs(data, initial_solution=plan, max_iterations=5, seed=0)
+
+
+def test_cli_solves_tours_with_hgs(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--method hgs`` with trips: the plan (optimal here: enumeration's objective) names vehicles and trips."""
+    args = ["solve", str(PB_DIR / "rc_207.4.txt"), "--vehicles", "2", "--capacity", "2", "--max-trips", "2"]
+    args += ["--reload-time", "10", "--epsilon", "5", "--no-progress"]
+    assert main([*args, "--method", "enumerate"]) == 0
+    exact = capsys.readouterr().out
+    assert main([*args, "--method", "hgs", "--max-iterations", "200", "--seed", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "feasible" in out and "trip 1" in out
+    objective = next(line for line in exact.splitlines() if line.startswith("objective"))
+    assert objective in out
