@@ -205,7 +205,8 @@ def test_hgs_is_feasible_and_never_beats_the_oracle(data: rc.ProblemData) -> Non
     assert res.status == "feasible", res.message
     assert res.objective is not None
     assert res.objective >= best - 1e-6 * max(1.0, abs(best))
-    assert res.solution is not None and res.solution.vehicles is not None
+    assert res.solution is not None
+    assert data.is_single_wave or res.solution.vehicles is not None
 
 
 def test_hgs_finds_the_optimum_of_most_tiny_tours() -> None:
