@@ -5,7 +5,9 @@ Giant-tour chromosomes, an exact Bellman split into at most ``K`` routes, granul
 search (relocate, swap, 2-opt, 2-opt*, SWAP*) with move evaluation on the affected suffix of
 a route, penalised time warp and capacity excess with adaptive penalties
 (:class:`PenaltyManager`), feasible and infeasible sub-populations, biased fitness with
-broken-pairs diversity, order crossover and repair (:class:`GeneticAlgorithm`).
+broken-pairs diversity, order crossover and repair (:class:`GeneticAlgorithm`). Tours of
+several trips and vehicles starting mid-shift are searched as one route per vehicle with
+reload markers between its trips (:class:`~rccvrptw.hgs.instance.Tours`).
 See ``docs/hgs.md``.
 """
 
@@ -101,7 +103,9 @@ def solve_hgs(
     time_limit
         Seconds of search (the kernels' first-call compilation is not counted).
     initial_solution
-        A plan (internal customer indices) inserted into the initial population.
+        A plan (internal customer indices) inserted into the initial population; with tours
+        (trips, mid-shift starts) a ``Solution(routes, vehicles=...)`` saying which vehicle
+        drives each trip, unless the vehicles differ only by capacity.
     display
         Log progress at INFO level on ``rccvrptw.hgs.solver`` (about twice a second).
     **options
@@ -129,6 +133,9 @@ def solve_hgs(
     if time_limit is not None and not time_limit > 0:
         raise InputError(f"time_limit: must be a positive number of seconds, got {time_limit!r}")
     params = METHOD.make_params(**options)
+    refused = supports(data)
+    if refused is not None:
+        raise InputError(refused)
     reasons = infeasibility_reasons(data)
     if reasons:
         return Result(data=data, status="infeasible", method="hgs", message="; ".join(reasons))

@@ -1313,18 +1313,47 @@ def _route_cost_tours(inst, st, r, pen):  # type: ignore[no-untyped-def]
 def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """:func:`_eval_mod` for tours: the cursor at ``i``, walked through ``ins`` and ``r[j..L]``.
 
-    The whole tail is walked (no early stop at re-synchronised layers): its later trips depend
-    on the loads and trip counts as well as on the departure layers.
+    The walk stops early after a customer of the original tail where the cursor agrees with
+    the stored one on everything the rest of the tour depends on — the departure layers, the
+    trip's load, departure and index — as the single-wave kernels stop on equal layers: the
+    rest then adds what it added before (objective, warp, excess and broken rules), so the
+    stored end of the route is taken with those four shifted.
     """
     routes, leave = st.routes, st.leave
     width = buf.shape[0]
+    w0 = inst.tab.layers + 1
     L = st.length[r]
     for g in range(width):
         buf[g] = leave[r, i, g]
     for t in range(nins):
         _tour_step(inst, r, ins[t], buf)
     for p in range(j, L + 1):
-        _tour_step(inst, r, routes[r, p], buf)
+        v = routes[r, p]
+        _tour_step(inst, r, v, buf)
+        if v == 0 or p == L:
+            continue
+        same = (
+            buf[w0 + _TLOAD] == leave[r, p, w0 + _TLOAD]
+            and buf[w0 + _TDEP] == leave[r, p, w0 + _TDEP]
+            and buf[w0 + _TRIPS] == leave[r, p, w0 + _TRIPS]
+        )
+        if same:
+            for g in range(w0):
+                if buf[g] != leave[r, p, g]:
+                    same = False
+                    break
+        if same:
+            d_obj = buf[w0 + _OBJ] - leave[r, p, w0 + _OBJ]
+            d_warp = buf[w0 + _WARP] - leave[r, p, w0 + _WARP]
+            d_exc = buf[w0 + _EXC] - leave[r, p, w0 + _EXC]
+            d_viol = buf[w0 + _VIOL] - leave[r, p, w0 + _VIOL]
+            for g in range(width):
+                buf[g] = leave[r, L, g]
+            buf[w0 + _OBJ] += d_obj
+            buf[w0 + _WARP] += d_warp
+            buf[w0 + _EXC] += d_exc
+            buf[w0 + _VIOL] += d_viol
+            break
     return _tour_cost(inst, r, buf, pen)
 
 

@@ -188,7 +188,7 @@ def test_tour_move_evaluation_is_exact(case: tuple[rc.ProblemData, list[list[lis
     got = kernels.eval_move(inst, st_, r, i, np.array(ins, dtype=np.int64), j, pen)
     new = route[:i] + ins + route[j - 1 :]
     want = kernels.route_penalised_cost(inst, np.array(new, dtype=np.int64), r, pen)[3]
-    assert got == pytest.approx(want, rel=1e-12, abs=1e-9)
+    assert got == pytest.approx(want, rel=1e-10, abs=1e-9)
 
 
 # ---------------------------------------------------------------------- the search against the oracle
