@@ -1314,10 +1314,11 @@ def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-
     """:func:`_eval_mod` for tours: the cursor at ``i``, walked through ``ins`` and ``r[j..L]``.
 
     The walk stops early after a customer of the original tail where the cursor agrees with
-    the stored one on everything the rest of the tour depends on — the departure layers, the
-    trip's load, departure and index — as the single-wave kernels stop on equal layers: the
-    rest then adds what it added before (objective, warp, excess and broken rules), so the
-    stored end of the route is taken with those four shifted.
+    the stored one on what the schedule of the rest of the tour depends on — the departure
+    layers, the trip's departure and index — as the single-wave kernels stop on equal layers:
+    the rest then adds what it added before (objective, warp, excess and broken rules), so the
+    stored end of the route is taken with those four shifted; the trip's load may differ, and
+    the trip's own excess is recomputed from its stored final load.
     """
     routes, leave = st.routes, st.leave
     width = buf.shape[0]
@@ -1332,11 +1333,7 @@ def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-
         _tour_step(inst, r, v, buf)
         if v == 0 or p == L:
             continue
-        same = (
-            buf[w0 + _TLOAD] == leave[r, p, w0 + _TLOAD]
-            and buf[w0 + _TDEP] == leave[r, p, w0 + _TDEP]
-            and buf[w0 + _TRIPS] == leave[r, p, w0 + _TRIPS]
-        )
+        same = buf[w0 + _TDEP] == leave[r, p, w0 + _TDEP] and buf[w0 + _TRIPS] == leave[r, p, w0 + _TRIPS]
         if same:
             for g in range(w0):
                 if buf[g] != leave[r, p, g]:
@@ -1347,8 +1344,19 @@ def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-
             d_warp = buf[w0 + _WARP] - leave[r, p, w0 + _WARP]
             d_exc = buf[w0 + _EXC] - leave[r, p, w0 + _EXC]
             d_viol = buf[w0 + _VIOL] - leave[r, p, w0 + _VIOL]
+            d_load = buf[w0 + _TLOAD] - leave[r, p, w0 + _TLOAD]
+            q = p  # the trip's last stop in the stored route
+            while q < L and routes[r, q + 1] != 0:
+                q += 1
             for g in range(width):
                 buf[g] = leave[r, L, g]
+            if q == L:  # the trip is the route's last: its excess is the end's, from its load
+                buf[w0 + _TLOAD] += d_load
+            elif d_load != 0.0:  # closed by the marker after q: its excess changes there
+                cap = inst.capacity[r]
+                old = leave[r, q, w0 + _TLOAD] - cap
+                new = old + d_load
+                d_exc += (new if new > 0.0 else 0.0) - (old if old > 0.0 else 0.0)
             buf[w0 + _OBJ] += d_obj
             buf[w0 + _WARP] += d_warp
             buf[w0 + _EXC] += d_exc
