@@ -397,6 +397,8 @@ def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of route ``r`` rewritten as ``r[1..i] + ins[:nins] + r[j..L]``."""
+    if inst.tours is not None:
+        return _eval_mod_tours_call(inst, st, r, i, ins, nins, j, buf, pen)
     if inst.composite is not None:
         return _eval_mod_weighted_call(inst, st, r, i, ins, nins, j, buf, pen)
     tab = inst.tab
@@ -446,8 +448,6 @@ def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untype
 def _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """:func:`_eval_mod` for an objective other than the seed's: the stops' terms by :func:`_serve`,
     the route's end by :func:`_close` (or the stored closing terms once re-synchronised)."""
-    if inst.tours is not None:
-        return _eval_mod_tours_call(inst, st, r, i, ins, nins, j, buf, pen)
     tab, terms = inst.tab, inst.terms
     demand = tab.demand
     routes, leave, objective, warp_at, load_at = st.routes, st.leave, st.objective, st.warp, st.load
@@ -1304,12 +1304,12 @@ def _update_route_tours(inst, st, r):  # type: ignore[no-untyped-def]
     st.return_warp[r] = rwarp
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _route_cost_tours(inst, st, r, pen):  # type: ignore[no-untyped-def]
     return _tour_cost(inst, r, st.leave[r, st.length[r]], pen)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """:func:`_eval_mod` for tours: the cursor at ``i``, walked through ``ins`` and ``r[j..L]``.
 
@@ -1552,7 +1552,8 @@ def split_tours(inst, giant, pen, load_factor, tour_out, rlen_out):  # type: ign
 
 # The tour kernels are reached through stubs, as the weighted twins are: for an instance whose
 # ``tours`` is typed ``None`` they compile to a constant, so the other variants neither run nor
-# compile the tour walk.
+# compile the tour walk. The two hot ones (move evaluation, route cost) are inlined into their
+# callers: a call passing the instance and the route state costs more than a step of the walk.
 
 
 def _no_tours(inst) -> bool:  # type: ignore[no-untyped-def]
@@ -1568,7 +1569,7 @@ def _eval_mod_tours_call(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignor
     raise NotImplementedError
 
 
-@overload(_eval_mod_tours_call)
+@overload(_eval_mod_tours_call, inline="always")
 def _eval_mod_tours_call_impl(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     if _no_tours(inst):
         return lambda inst, st, r, i, ins, nins, j, buf, pen: 0.0
@@ -1592,7 +1593,7 @@ def _route_cost_tours_call(inst, st, r, pen):  # type: ignore[no-untyped-def]
     raise NotImplementedError
 
 
-@overload(_route_cost_tours_call)
+@overload(_route_cost_tours_call, inline="always")
 def _route_cost_tours_call_impl(inst, st, r, pen):  # type: ignore[no-untyped-def]
     if _no_tours(inst):
         return lambda inst, st, r, pen: 0.0
