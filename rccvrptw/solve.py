@@ -226,8 +226,11 @@ def _initial_plan(
     if warm_start == "auto":
         if method.name == "hgs" or getattr(params, "formulation", None) == "seed":
             return None, "none"  # HGS builds its own population; the seed model is kept as published
-        if not data.is_single_wave:  # the insertion heuristic plans one trip per vehicle from the depot
-            return (None, "none") if get_method("hgs").supports(data) is not None else _hgs_start(data, time_limit)
+        if not data.is_single_wave:
+            # the insertion heuristic plans one trip per vehicle from the depot; HGS over tours is
+            # worth its compile only where the exact method needs a start
+            large = data.num_customers >= HGS_WARM_START_FROM and get_method("hgs").supports(data) is None
+            return _hgs_start(data, time_limit) if large else (None, "none")
         warm_start = "hgs" if data.num_customers >= HGS_WARM_START_FROM else "construct"
     if warm_start == "construct":
         if not data.is_single_wave:
