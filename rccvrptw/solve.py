@@ -36,6 +36,11 @@ log = logging.getLogger(__name__)
 
 #: ``auto`` tries to prove instances up to this many customers; beyond, it runs HGS.
 AUTO_EXACT_LIMIT = 150
+
+#: With several trips or mid-shift starts, ``auto`` proves instances up to this many customers
+#: (the trips MILP proves 8 in seconds, 10 in minutes: docs/formulations.md) and runs the
+#: genetic search beyond.
+AUTO_TRIPS_EXACT_LIMIT = 10
 #: Seconds ``auto`` gives HGS when it is chosen and no time limit is set.
 AUTO_HEURISTIC_TIME_LIMIT = 60.0
 #: From this many customers on, ``warm_start="auto"`` starts exact methods from HGS, not from
@@ -60,12 +65,18 @@ def choose_method(data: ProblemData) -> tuple[str, str]:
     Branch-and-price where it applies (nominal, box and budget sets, single waves, departures
     at 0), the MILP where only it does (what ``bp``'s ``supports`` refuses: delayed departures go
     to the strong formulation, several trips or mid-shift starts to the trips formulation), both
-    up to :data:`AUTO_EXACT_LIMIT` customers; the hybrid genetic search
+    up to :data:`AUTO_EXACT_LIMIT` customers (:data:`AUTO_TRIPS_EXACT_LIMIT` with trips or
+    starts); the hybrid genetic search
     beyond, with a time limit. Each method's ``supports`` decides what it honours (an
     objective, an uncertainty set); beyond the exact methods' size an instance the genetic
     search cannot take is an :class:`InputError` saying why.
     """
     n = data.num_customers
+    if not data.is_single_wave and n > AUTO_TRIPS_EXACT_LIMIT and get_method("hgs").supports(data) is None:
+        return "hgs", (
+            f"{n} customers with trips or mid-shift starts, beyond the trips MILP's {AUTO_TRIPS_EXACT_LIMIT}: "
+            "hybrid genetic search"
+        )
     if n > AUTO_EXACT_LIMIT:
         reason = get_method("hgs").supports(data)
         if reason is not None:

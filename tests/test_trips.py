@@ -350,3 +350,14 @@ def test_cli_keeps_the_files_uncertainty_set(tmp_path: Path) -> None:
     assert json.loads(out.read_text())["objective"] == pytest.approx(budget)
     assert main(["solve", path, "--method", "enumerate", "--quiet", "--epsilon", "0", "--output", str(out)]) == 0
     assert json.loads(out.read_text())["objective"] == pytest.approx(10 + 20)
+
+
+def test_auto_proves_small_tour_instances_and_searches_larger_ones() -> None:
+    from rccvrptw.solve import AUTO_TRIPS_EXACT_LIMIT, choose_method
+
+    small = _line(3, capacity=1, max_trips=3)
+    assert choose_method(small)[0] == "milp"
+    big = _line(AUTO_TRIPS_EXACT_LIMIT + 1, capacity=2, vehicles=2, max_trips=3)
+    method, why = choose_method(big)
+    assert method == "hgs" and "trips" in why
+    assert choose_method(big.replace(max_trips=1))[0] == "bp"
