@@ -206,6 +206,22 @@ def test_a_new_order_triggers_a_replan_and_is_served(site, calibration) -> None:
     assert off.summary["served"] == 5 and off.summary["orders"] == 7
 
 
+def test_a_warm_started_milp_replans_like_the_oracle(site, calibration) -> None:
+    """With the trips MILP (warm-started from the current plan) the re-plans promise what enumeration's do."""
+    scenario = ReplanScenario(arrivals=OrderArrivals(rate_per_hour=30.0, max_orders=1))
+    exact = run_replan_scenario(scenario, seed=0, calibration=calibration, site=site)
+    milp = run_replan_scenario(
+        replace(scenario, policy=ReplanPolicy(method="milp", time_limit_s=60.0)),
+        seed=0,
+        calibration=calibration,
+        site=site,
+    )
+    assert len(milp.execution.replans) == len(exact.execution.replans) >= 1
+    for a, b in zip(milp.execution.replans.to_dict("records"), exact.execution.replans.to_dict("records")):
+        assert a["promised_latency"] == pytest.approx(b["promised_latency"], rel=1e-6)
+    _check_served_once(milp)
+
+
 def test_replanning_runs_are_deterministic_by_seed(site, calibration) -> None:
     """The same seed gives the same run, re-plans included."""
     scenario = ReplanScenario(
