@@ -126,7 +126,7 @@ def compile_kernels(
         if weighted
         else "the search kernels"
     )
-    announce_compile(dispatchers, what, "a minute", announce)
+    announce_compile(dispatchers, what, "five minutes" if tours else "a minute", announce)
     t0 = time.perf_counter()
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]])
     tiny = ProblemData.from_coordinates(
