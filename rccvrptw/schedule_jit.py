@@ -16,7 +16,7 @@ from numba import njit
 
 from rccvrptw.schedule import TOLERANCE
 
-__all__ = ["TOLERANCE", "advance", "depart", "return_lateness", "route_latency", "route_times"]
+__all__ = ["TOLERANCE", "advance", "advance_from", "depart", "return_lateness", "route_latency", "route_times"]
 
 
 @njit(cache=True)
@@ -44,6 +44,46 @@ def advance(tab, i, j, leave_in, leave_out, warp):  # type: ignore[no-untyped-de
     s_j = tab.service[j]
     b = tab.base[i, j]
     e = tab.deviated[i, j]
+    top = tab.layers
+    if tab.absorbing:
+        top_arr = leave_in[top] + e
+    else:
+        top_arr = leave_in[top] + b
+        if top > 0:
+            a2 = leave_in[top - 1] + e
+            if a2 > top_arr:
+                top_arr = a2
+    s = top_arr if top_arr > r else r
+    if warp and s > u:
+        s = u
+    top_start = s
+    leave_out[top] = s + s_j
+    for g in range(top - 1, -1, -1):
+        a = leave_in[g] + b
+        if g > 0:
+            a2 = leave_in[g - 1] + e
+            if a2 > a:
+                a = a2
+        s = a if a > r else r
+        if warp and s > u:
+            s = u
+        leave_out[g] = s + s_j
+    late = top_arr - u if top_arr > u else 0.0
+    return top_start, late
+
+
+@njit(cache=True, inline="always")
+def advance_from(tab, b, e, j, leave_in, leave_out, warp):  # type: ignore[no-untyped-def]
+    """:func:`advance` on an arc whose travel times are given, ``b`` kept / ``e`` deviated.
+
+    The first arc of a trip that leaves a free position (its own row of travel times,
+    :class:`rccvrptw.schedule.Fleet`); the reference is :func:`rccvrptw.schedule.extend` with
+    ``origin``. The arithmetic is :func:`advance`'s, written out again rather than shared for
+    the reason given above its definition (the seed's hot path keeps its own copy).
+    """
+    r = tab.ready[j]
+    u = tab.due[j]
+    s_j = tab.service[j]
     top = tab.layers
     if tab.absorbing:
         top_arr = leave_in[top] + e

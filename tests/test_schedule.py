@@ -103,6 +103,29 @@ def test_compiled_twin_equals_reference_bit_for_bit(case: tuple[ProblemData, lis
 
 
 @settings(max_examples=200, deadline=None)
+@given(instance_and_route(), st.booleans(), st.data())
+def test_compiled_first_arc_from_a_free_position_equals_reference(
+    case: tuple[ProblemData, list[int]], warp: bool, draw: st.DataObject
+) -> None:
+    """schedule_jit.advance_from (an arc of given travel times) is extend(..., origin=...) bit for bit."""
+    data, route = case
+    if not route:
+        return
+    size = data.num_customers + 1
+    base = np.array(draw.draw(st.lists(st.integers(0, 30).map(float), min_size=size, max_size=size)))
+    deviated = base + np.array(draw.draw(st.lists(st.integers(0, 4).map(float), min_size=size, max_size=size)))
+    for view in ("evaluate", "worst"):
+        tab = S.tables(data, view)  # type: ignore[arg-type]
+        at = float(draw.draw(st.integers(0, 50)))
+        leave = np.full(tab.layers + 1, at)
+        v = route[0]
+        start, lateness = J.advance_from(tab, base[v], deviated[v], v, leave, leave, warp)
+        _, ref_start, ref, ref_late = S.extend(tab, [at] * (tab.layers + 1), 0, v, warp=warp, origin=(base, deviated))
+        assert (start, lateness) == (ref_start[-1], ref_late)
+        assert leave.tolist() == ref
+
+
+@settings(max_examples=200, deadline=None)
 @given(instance_and_route())
 def test_evaluator_reports_the_algebra(case: tuple[ProblemData, list[int]]) -> None:
     """The evaluator's worst-case and nominal starts are the algebra's top and nominal layers."""

@@ -50,7 +50,7 @@ from numba.extending import overload
 
 from rccvrptw.hgs.instance import TOUR_FIELDS
 from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
-from rccvrptw.schedule_jit import advance, depart, return_lateness
+from rccvrptw.schedule_jit import advance, advance_from, depart, return_lateness
 
 __all__ = [
     "eval_move",
@@ -1066,43 +1066,6 @@ _FORBIDDEN = 1e12
 
 
 @njit(cache=True, inline="always")
-def _advance_rows(tab, b, e, j, leave_in, leave_out):  # type: ignore[no-untyped-def]
-    """:func:`rccvrptw.schedule_jit.advance` (time warp) on an arc of travel times ``b`` / ``e``.
-
-    The same arithmetic, for the first arc from a free start (its own row of travel times).
-    """
-    r = tab.ready[j]
-    u = tab.due[j]
-    s_j = tab.service[j]
-    top = tab.layers
-    if tab.absorbing:
-        top_arr = leave_in[top] + e
-    else:
-        top_arr = leave_in[top] + b
-        if top > 0:
-            a2 = leave_in[top - 1] + e
-            if a2 > top_arr:
-                top_arr = a2
-    s = top_arr if top_arr > r else r
-    if s > u:
-        s = u
-    top_start = s
-    leave_out[top] = s + s_j
-    for g in range(top - 1, -1, -1):
-        a = leave_in[g] + b
-        if g > 0:
-            a2 = leave_in[g - 1] + e
-            if a2 > a:
-                a = a2
-        s = a if a > r else r
-        if s > u:
-            s = u
-        leave_out[g] = s + s_j
-    late = top_arr - u if top_arr > u else 0.0
-    return top_start, late
-
-
-@njit(cache=True, inline="always")
 def _back(tab, leave, i):  # type: ignore[no-untyped-def]
     """Worst-case return to the depot after leaving ``i`` (the schedule's top-layer arrival at 0)."""
     top = tab.layers
@@ -1182,7 +1145,7 @@ def _tour_step(inst, k, v, cur):  # type: ignore[no-untyped-def]
     elif tours.free_start[k] and cur[w0 + _TRIPS] == 1.0:
         cur[w0 + _VIOL] += 1.0
     arrival = cur[0] + b
-    s, w = _advance_rows(tab, b, e, v, cur, cur)
+    s, w = advance_from(tab, b, e, v, cur, cur, True)
     cost = terms.latency[v] * s + terms.distance * b
     ready = tab.ready[v]
     if ready > arrival:
