@@ -24,6 +24,7 @@ from rccvrptw.schedule import infeasibility_reasons
 __all__ = [
     "AUTO_EXACT_LIMIT",
     "AUTO_HEURISTIC_TIME_LIMIT",
+    "AUTO_TRIPS_EXACT_LIMIT",
     "HGS_WARM_START_FROM",
     "HGS_WARM_START_PATIENCE",
     "HGS_WARM_START_SECONDS",

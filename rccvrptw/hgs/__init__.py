@@ -7,7 +7,7 @@ a route, penalised time warp and capacity excess with adaptive penalties
 (:class:`PenaltyManager`), feasible and infeasible sub-populations, biased fitness with
 broken-pairs diversity, order crossover and repair (:class:`GeneticAlgorithm`). Tours of
 several trips and vehicles starting mid-shift are searched as one route per vehicle with
-reload markers between its trips (:class:`~rccvrptw.hgs.instance.Tours`).
+reload markers between its trips ((:class:`Tours`)).
 See ``docs/hgs.md``.
 """
 
@@ -19,7 +19,7 @@ from typing import Any
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution
 from rccvrptw.hgs.genetic import GeneticAlgorithm, RunResult
-from rccvrptw.hgs.instance import SearchInstance, Terms, search_instance
+from rccvrptw.hgs.instance import SearchInstance, Terms, Tours, search_instance
 from rccvrptw.hgs.params import (
     HgsParams,
     NeighbourhoodParams,
@@ -67,6 +67,7 @@ __all__ = [
     "Statistics",
     "StoppingCriterion",
     "Terms",
+    "Tours",
     "broken_pairs_distance",
     "compile_kernels",
     "search_instance",

@@ -4,7 +4,7 @@ Each is a ``NamedTuple`` of arrays (numba passes them to ``@njit`` functions as 
 :class:`SearchInstance` is built once per run from the instance and handed to every kernel;
 :class:`RouteState` and :class:`Workspace` are the mutable arrays of the local search.
 
-With tours (data that is not ``is_single_wave``) every vehicle is a slot, :class:`Tours` holds
+With tours (data that is not ``is_single_wave``) every vehicle is a slot, ``Tours`` holds
 its trips, reloads, shift end and start, a route holds ``T − 1`` reload markers (node ``0``)
 and each row of ``RouteState.leave`` is a whole cursor of the tour walk (the departure layers,
 then :data:`TOUR_FIELDS` scalars; ``rccvrptw.hgs.kernels``).
@@ -122,7 +122,7 @@ class SearchInstance(NamedTuple):
         for itself.
     tours
         ``None`` for single-wave data (``data.is_single_wave``: the seed's problem and its
-        weighted variant); otherwise the :class:`Tours` of the fleet. Like ``composite``, numba
+        weighted variant); otherwise the ``Tours`` of the fleet. Like ``composite``, numba
         types the field by its value, so the tour kernels are compiled (a third variant) only
         for such data and the other variants carry no trace of them.
     """
@@ -267,7 +267,7 @@ def search_instance(data: ProblemData, params: NeighbourhoodParams | None = None
 
 
 def _tours(data: ProblemData, view: View, slots: IntArray) -> Tours:
-    """The :class:`Tours` of ``data`` on vehicle slots ``slots`` (schedule tables of ``view``)."""
+    """The ``Tours`` of ``data`` on vehicle slots ``slots`` (schedule tables of ``view``)."""
     fl = fleet(data, view)
     slot_of = np.full(data.num_vehicles, -1, dtype=np.int64)
     slot_of[slots] = np.arange(slots.shape[0])

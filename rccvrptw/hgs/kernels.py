@@ -1044,7 +1044,7 @@ def local_search(inst, st, ws, tour, rlen, order, pen, use_swap_star):  # type: 
 
 # ---------------------------------------------------------------------- tours
 #
-# With trips or mid-shift starts (``inst.tours`` a :class:`~rccvrptw.hgs.instance.Tours`) a
+# With trips or mid-shift starts (``inst.tours`` a ``Tours`` (:mod:`rccvrptw.hgs.instance`)) a
 # route is one vehicle's whole tour: its customers with ``T − 1`` reload markers (node ``0``)
 # between trips. A *cursor* (a float row: the departure layers, then the scalars below) walks
 # it: a customer is served as usual (from the free start on the first trip of a vehicle away

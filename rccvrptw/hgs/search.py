@@ -74,7 +74,7 @@ class Split:
 
     Routes are tried while their load is at most ``load_factor`` times the largest capacity;
     when that leaves no way to cut the tour, the limit is lifted. With tours
-    (``inst.tours``) every slot gets a tour of trips (:func:`rccvrptw.hgs.kernels.split_tours`).
+    (``inst.tours``) every slot gets a tour of trips (``split_tours`` of ``rccvrptw.hgs.kernels``).
     """
 
     def __init__(self, inst: SearchInstance, load_factor: float) -> None:

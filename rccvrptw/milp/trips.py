@@ -26,7 +26,7 @@ its arcs, with a chain of copies per vehicle and the same number of binaries. Th
   ``l(j,γ) ≥ l(i,γ) + srv_i + base_ij``, ``l(j,γ) ≥ l(i,γ−1) + srv_i + deviated_ij``; each trip
   has its own budget, since it restarts from its departure on every layer), per-arc big-M.
 * Departures ``D[s]``: trip 0 leaves at the constant :meth:`rccvrptw.schedule.Fleet.first_departure`
-  (from the free position with its own rows :attr:`~rccvrptw.schedule.Fleet.start_base` /
+  (from the free position with its own rows ``Fleet.start_base`` /
   ``start_deviated`` and no depot service, or from the depot); trip ``t+1`` leaves at the
   worst-case return ``R[v,t]`` of trip ``t`` plus the reload time,
   ``D[v,t+1] ≥ R[v,t] + reload_v`` when used, ``D = 0`` when not. ``R[s]`` is at least the
@@ -62,7 +62,7 @@ holds for the true schedule.
 
 Delayed departures (which only single-wave data allows) are refused: use ``formulation="strong"``.
 Big-M rows leak ``M ×`` HiGHS's integrality tolerance, so the runner solves this formulation with
-``mip_feasibility_tolerance`` at 1e-10 (:func:`rccvrptw.milp.run`).
+``mip_feasibility_tolerance`` at 1e-10 (``rccvrptw.milp.run``).
 """
 
 from __future__ import annotations
