@@ -41,7 +41,9 @@ worker's peak so far.
 HGS reports progress once per offspring, so a plan found while the initial population is being
 built is seen at the first offspring: ``time_to_feasible_s`` is the wall time of the first
 iteration record holding a feasible plan (an upper bound), ``first_iteration_s`` that of the
-first record.
+first record. A checkpoint before the first record has status ``not_reported`` (whether the
+search had a plan then is unknown), except the last one when the run ended within 5 % of it:
+that one takes the run's final, verified plan.
 """
 
 from __future__ import annotations
@@ -67,6 +69,7 @@ from rccvrptw.problem import ProblemData
 __all__ = [
     "CHECKPOINTS",
     "LAYOUTS",
+    "NOT_REPORTED",
     "SCALE_COLUMNS",
     "SCALE_KEY",
     "SCALE_SOLVERS",
@@ -125,6 +128,10 @@ SCALE_COLUMNS = (
     "peak_rss_mb",
 )
 SCALE_KEY = ("instance", "solver", "seed", "time_limit")
+
+#: Status of an HGS checkpoint before the first iteration record (the initial population was still
+#: being built, and the search reports nothing then): whether it had a plan is unknown.
+NOT_REPORTED = "not_reported"
 
 #: A run's last checkpoint takes its final (verified) plan when it stopped within this share of it.
 TIME_TOLERANCE = 0.05
@@ -490,13 +497,19 @@ def hgs_scale_case(
         last = index == len(checkpoints) - 1
         if last and run["objective"] is not None and run["wall_s"] <= c * (1 + TIME_TOLERANCE):
             objective = run["objective"]  # the verified plan, also when no offspring was reported by then
+        if objective is not None:
+            status = "feasible"
+        elif iterations == 0 and not (last and run["wall_s"] <= c * (1 + TIME_TOLERANCE)):
+            status = NOT_REPORTED
+        else:
+            status = "no_solution"
         rows.append(
             {
                 **base,
                 "solver": "hgs",
                 "seed": seed,
                 "time_limit": c,
-                "status": "feasible" if objective is not None else "no_solution",
+                "status": status,
                 "objective": objective,
                 "iterations": iterations,
                 **common,
@@ -585,10 +598,11 @@ _NUMERIC = (
 def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     """Per instance and checkpoint: HGS (mean and worst over seeds) against OR-Tools.
 
-    Columns ``n, layout, windows, hgs, hgs_worst, hgs_feasible`` (seeds with a plan by then)
-    ``, seeds, ortools, rel_diff`` (``(hgs − ortools) / ortools``, on the mean) and
-    ``hgs_better`` (every seed has a plan and the worst is below OR-Tools', or OR-Tools has
-    none; empty without an OR-Tools row).
+    Columns ``n, layout, windows, hgs, hgs_worst, hgs_feasible`` (seeds with a plan by then),
+    ``hgs_reported`` (seeds that had reported by then, see :data:`NOT_REPORTED`), ``seeds,
+    ortools, rel_diff`` (``(hgs − ortools) / ortools``, on the mean) and ``hgs_better`` (every
+    seed has a plan and the worst is below OR-Tools', or OR-Tools has none; empty without an
+    OR-Tools row or when some seed had not reported).
     """
     frame = as_frame(rows, numeric=_NUMERIC)
     index = ["instance", "time_limit"]
@@ -601,6 +615,7 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
         hgs=("objective", "mean"),
         hgs_worst=("objective", "max"),
         hgs_feasible=("objective", "count"),
+        hgs_reported=("status", lambda s: int((s != NOT_REPORTED).sum())),
         seeds=("objective", "size"),
     )
     ort = frame[frame["solver"] == "ortools"].groupby(index)["objective"].min()
@@ -609,8 +624,8 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     table["rel_diff"] = (table["hgs"] - table["ortools"]) / table["ortools"].where(table["ortools"] != 0)
     all_feasible = table["hgs_feasible"] == table["seeds"]
     better = all_feasible & (table["ortools"].isna() | (table["hgs_worst"] < table["ortools"]))
-    ran = has_ortools.reindex(table.index).fillna(0) > 0
-    table["hgs_better"] = better.where(ran)
+    known = (has_ortools.reindex(table.index).fillna(0) > 0) & (table["hgs_reported"] == table["seeds"])
+    table["hgs_better"] = better.where(known)
     return table.sort_values(["n", "layout", "windows", "instance", "time_limit"])
 
 
@@ -639,11 +654,13 @@ def ls_growth(rows: pd.DataFrame | Iterable[dict[str, Any]], *, small: int = 100
 
 
 def _fmt(x: Any, spec: str) -> str:
+    """``x`` formatted by ``spec``, or ``-`` of the same width when it is not a number."""
+    width = int("".join(ch for ch in spec.split(".")[0] if ch.isdigit()) or 0)
     try:
         value = float(x)
     except (TypeError, ValueError):
-        return "-"
-    return "-" if not math.isfinite(value) else format(value, spec)
+        value = math.nan
+    return format(value, spec) if math.isfinite(value) else "-".rjust(width)
 
 
 def summarize_scale(
@@ -657,14 +674,20 @@ def summarize_scale(
     if frame.empty or "solver" not in frame:
         return "no rows"
     lines = ["instance                              t_s          hgs    hgs_worst      ortools   rel_diff  better"]
+    unknown = "?"  # some seed had not reported by then
     table = scale_table(frame)
     for r in records(table):
         better = r["hgs_better"]
-        flag = "-" if better is None or (isinstance(better, float) and math.isnan(better)) else str(bool(better))
+        if better is None or (isinstance(better, float) and math.isnan(better)):
+            flag = unknown if r["hgs_reported"] < r["seeds"] else "-"
+        else:
+            flag = str(bool(better))
         lines.append(
             f"{r['instance']:36} {r['time_limit']:5g} {_fmt(r['hgs'], '12.1f')} {_fmt(r['hgs_worst'], '12.1f')} "
             f"{_fmt(r['ortools'], '12.1f')} {_fmt(r['rel_diff'], '+10.4%')}  {flag}"
         )
+    if (table["hgs_reported"] < table["seeds"]).any():
+        lines.append(f"{unknown}: some HGS seed had not reported by then (still building its initial population)")
     if not (frame["solver"] == "ortools").any():
         lines.append(f"OR-Tools: no rows{f' ({ortools_note})' if ortools_note else ''}; its columns are empty")
     else:
@@ -686,5 +709,7 @@ def summarize_scale(
     growth = ls_growth(frame, small=small, large=large)
     ratio = f"ratio_{large}_{small}"
     for r in records(growth):
-        lines.append(f"local search n={small} -> n={large}, {r['layout']} {r['windows']}: {_fmt(r[ratio], '.1f')}x")
+        value = r[ratio]
+        grew = f"{value:.1f}x" if math.isfinite(value) else "n/a (needs both sizes)"
+        lines.append(f"local search time n={small} -> n={large}, {r['layout']} {r['windows']}: {grew}")
     return "\n".join(lines)

@@ -1,0 +1,115 @@
+"""``rccvrptw bench scale``: options of the HGS scale study (:mod:`rccvrptw.bench.scale`)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+from rccvrptw.cli.arguments import comma_list, nonnegative_int
+from rccvrptw.cli.bench import add_output_arguments
+
+__all__ = ["register", "run_scale"]
+
+
+def register(studies: Any) -> None:
+    """Add the ``scale`` study to ``rccvrptw bench``."""
+    from rccvrptw.bench.scale import CHECKPOINTS, LAYOUTS, SIZES, WINDOWS
+
+    p = studies.add_parser(
+        "scale",
+        help="HGS from 100 to 2000 customers (generated CCVRPTW and CCVRP) against OR-Tools",
+        description="Generated instances (every size x layout x window regime x instance seed), one HGS run per "
+        "seed with the last checkpoint as its time limit (objective at every checkpoint, time per local search, "
+        "iterations per second, time to a feasible plan, peak memory), and OR-Tools with each checkpoint as its "
+        "time limit. Each solver run happens in a fresh process.",
+    )
+    p.add_argument(
+        "--sizes",
+        type=comma_list(int, "--sizes"),
+        default=list(SIZES),
+        help=f"customers (default {','.join(map(str, SIZES))})",
+    )
+    p.add_argument(
+        "--layouts", type=comma_list(str, "--layouts"), default=list(LAYOUTS), help="random,clustered (default both)"
+    )
+    p.add_argument(
+        "--windows", type=comma_list(str, "--windows"), default=list(WINDOWS), help="tight,wide,none (default all)"
+    )
+    p.add_argument(
+        "--instance-seeds", type=comma_list(int, "--instance-seeds"), default=[0], help="instance seeds (default 0)"
+    )
+    p.add_argument("--seeds", type=comma_list(int, "--seeds"), default=[0], help="HGS seeds per instance (default 0)")
+    p.add_argument(
+        "--checkpoints",
+        type=comma_list(float, "--checkpoints"),
+        default=list(CHECKPOINTS),
+        help="increasing seconds: objective recorded at each, the last is the HGS time limit, each one an "
+        f"OR-Tools time limit (default {','.join(f'{c:g}' for c in CHECKPOINTS)})",
+    )
+    p.add_argument(
+        "--ls-runs",
+        type=nonnegative_int,
+        default=3,
+        help="local searches from a random plan timed per HGS run (default 3; 0: none)",
+    )
+    p.add_argument("--no-ortools", action="store_true", help="HGS only (OR-Tools needs the bench extra)")
+    add_output_arguments(p, "results/bench_scale.csv")
+    p.set_defaults(func=run_scale)
+
+
+def _num(x: Any) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _line(row: dict[str, Any]) -> str:
+    seed = "" if row["seed"] is None else f" seed={row['seed']}"
+    return (
+        f"{row['instance']} {row['solver']}{seed} t={row['time_limit']:g}s {row['status']} "
+        f"objective={_num(row['objective']):.1f}"
+    )
+
+
+def run_scale(args: argparse.Namespace) -> int:
+    """``rccvrptw bench scale``."""
+    from rccvrptw.bench.results import ResultsWriter
+    from rccvrptw.bench.scale import SCALE_COLUMNS, SCALE_KEY, ortools_available, scale_sweep, summarize_scale
+    from rccvrptw.bench.sweep import run_sweep
+    from rccvrptw.cli.bench import backend_of, run_sweep_command
+
+    ortools = not args.no_ortools
+    note = "not asked for (--no-ortools)" if args.no_ortools else None
+    if ortools and not ortools_available():
+        note = "OR-Tools is not installed: pip install 'rccvrptw[bench]'"
+        print(f"rccvrptw: warning: {note}; running HGS only", file=sys.stderr)
+        ortools = False
+    sweep = scale_sweep(
+        sizes=args.sizes,
+        layouts=args.layouts,
+        windows=args.windows,
+        instance_seeds=args.instance_seeds,
+        seeds=args.seeds,
+        checkpoints=args.checkpoints,
+        ortools=ortools,
+        ls_runs=args.ls_runs,
+    )  # bad options are errors before the results file is touched
+    backend = backend_of(args)
+    writer = ResultsWriter(args.output, SCALE_COLUMNS, SCALE_KEY, resume=args.resume)
+
+    def study(**how: Any) -> None:
+        run_sweep(sweep, writer=writer, **how)
+
+    def describe(finished: Any) -> list[str]:
+        return [_line(row) for row in finished.rows]
+
+    code = run_sweep_command(args, study, describe, backend=backend, title="bench scale")
+    if code is not None:
+        return code
+    wanted = {writer.key_of(k) for case in sweep for k in case.keys}
+    rows = [r for r in writer.rows() if writer.key_of(r) in wanted]
+    print(summarize_scale(rows, ortools_note=note))
+    return 0
