@@ -49,6 +49,7 @@ that one takes the run's final, verified plan.
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import math
 import multiprocessing
 import resource
@@ -374,7 +375,7 @@ def _check_checkpoints(checkpoints: Sequence[float]) -> tuple[float, ...]:
         raise InputError("checkpoints: give at least one time in seconds")
     if not all(math.isfinite(c) and c > 0 for c in values):
         raise InputError(f"checkpoints: times must be positive seconds, got {','.join(f'{c:g}' for c in values)}")
-    if any(b <= a for a, b in zip(values, values[1:])):
+    if any(b <= a for a, b in itertools.pairwise(values)):
         raise InputError(f"checkpoints: must increase, got {','.join(f'{c:g}' for c in values)}")
     return values
 
@@ -437,9 +438,7 @@ def scale_sweep(
                     spec = (int(n), layout, regime, int(iseed))
                     base = _instance_columns(*spec)
                     for seed in seeds:
-                        keys = tuple(
-                            {**base, "solver": "hgs", "seed": int(seed), "time_limit": c} for c in cps
-                        )
+                        keys = tuple({**base, "solver": "hgs", "seed": int(seed), "time_limit": c} for c in cps)
                         args = (base, spec, int(seed), cps, int(ls_runs))
                         out.append(Case(f"{base['instance']} hgs seed={seed}", hgs_scale_case, args, keys))
                     if ortools:
@@ -664,7 +663,11 @@ def _fmt(x: Any, spec: str) -> str:
 
 
 def summarize_scale(
-    rows: pd.DataFrame | Iterable[dict[str, Any]], *, ortools_note: str | None = None, small: int = 100, large: int = 1000
+    rows: pd.DataFrame | Iterable[dict[str, Any]],
+    *,
+    ortools_note: str | None = None,
+    small: int = 100,
+    large: int = 1000,
 ) -> str:
     """The study as text: HGS against OR-Tools per instance and checkpoint, per-size run figures, LS growth.
 
@@ -698,10 +701,13 @@ def summarize_scale(
         )
     runs = _runs(frame)
     lines.append("")
-    lines.append("n      runs  ls_time_s  iterations/s  t_feasible_s  t_first_iter_s  compile_s  peak_rss_mb")
-    for n, group in runs.groupby("n"):
+    lines.append(
+        "instance                             runs  ls_time_s  iterations/s  t_feasible_s  t_first_iter_s  "
+        "compile_s  peak_rss_mb"
+    )
+    for name, group in runs.sort_values(["n", "layout", "windows", "instance"]).groupby("instance", sort=False):
         lines.append(
-            f"{int(n):<6} {len(group):4d} {_fmt(group['ls_time_s'].mean(), '10.3f')} "
+            f"{name!s:36} {len(group):4d} {_fmt(group['ls_time_s'].mean(), '10.3f')} "
             f"{_fmt(group['iterations_per_s'].mean(), '13.2f')} {_fmt(group['time_to_feasible_s'].max(), '13.2f')} "
             f"{_fmt(group['first_iteration_s'].max(), '15.2f')} {_fmt(group['compile_s'].max(), '10.2f')} "
             f"{_fmt(group['peak_rss_mb'].max(), '12.0f')}"
