@@ -43,7 +43,9 @@ built is seen at the first offspring: ``time_to_feasible_s`` is the wall time of
 iteration record holding a feasible plan (an upper bound), ``first_iteration_s`` that of the
 first record. A checkpoint before the first record has status ``not_reported`` (whether the
 search had a plan then is unknown), except the last one when the run ended within 5 % of it:
-that one takes the run's final, verified plan.
+that one takes the run's final, verified plan. A run that ended later than that, with nothing
+reported by its last checkpoint, gets status ``late`` there (the objective is its final plan's;
+the tables do not count it as in time).
 """
 
 from __future__ import annotations
@@ -69,6 +71,7 @@ from rccvrptw.problem import ProblemData
 
 __all__ = [
     "CHECKPOINTS",
+    "LATE",
     "LAYOUTS",
     "NOT_REPORTED",
     "SCALE_COLUMNS",
@@ -133,6 +136,10 @@ SCALE_KEY = ("instance", "solver", "seed", "time_limit")
 #: Status of an HGS checkpoint before the first iteration record (the initial population was still
 #: being built, and the search reports nothing then): whether it had a plan is unknown.
 NOT_REPORTED = "not_reported"
+
+#: Status of the last HGS checkpoint when nothing was reported by then and the run's plan came
+#: more than :data:`TIME_TOLERANCE` after it (its objective is that plan's; not counted as in time).
+LATE = "late"
 
 #: A run's last checkpoint takes its final (verified) plan when it stopped within this share of it.
 TIME_TOLERANCE = 0.05
@@ -462,6 +469,23 @@ def _best_until(trace: Sequence[tuple[float, float]], until: float) -> tuple[flo
     return best, count
 
 
+def _checkpoint_status(
+    objective: float | None, iterations: int, run: dict[str, Any], checkpoint: float, last: bool
+) -> tuple[str, float | None]:
+    """Status and objective of one checkpoint from what was reported by then (and, at the last, the run's end)."""
+    in_time = run["wall_s"] <= checkpoint * (1 + TIME_TOLERANCE)
+    if last and run["objective"] is not None:
+        if in_time:
+            return "feasible", run["objective"]  # the verified plan, also without an offspring by then
+        if objective is None:
+            return LATE, run["objective"]  # the run's plan, but after its time limit
+    if objective is not None:
+        return "feasible", objective
+    if iterations == 0 and not (last and in_time):
+        return NOT_REPORTED, None
+    return "no_solution", None
+
+
 def hgs_scale_case(
     base: dict[str, Any],
     spec: tuple[int, str, str, int],
@@ -493,15 +517,7 @@ def hgs_scale_case(
         if index in done:
             continue
         objective, iterations = _best_until(trace, c)
-        last = index == len(checkpoints) - 1
-        if last and run["objective"] is not None and run["wall_s"] <= c * (1 + TIME_TOLERANCE):
-            objective = run["objective"]  # the verified plan, also when no offspring was reported by then
-        if objective is not None:
-            status = "feasible"
-        elif iterations == 0 and not (last and run["wall_s"] <= c * (1 + TIME_TOLERANCE)):
-            status = NOT_REPORTED
-        else:
-            status = "no_solution"
+        status, objective = _checkpoint_status(objective, iterations, run, c, index == len(checkpoints) - 1)
         rows.append(
             {
                 **base,
@@ -605,7 +621,8 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     """
     frame = as_frame(rows, numeric=_NUMERIC)
     index = ["instance", "time_limit"]
-    hgs = frame[frame["solver"] == "hgs"]
+    hgs = frame[frame["solver"] == "hgs"].copy()
+    hgs["objective"] = hgs["objective"].where(hgs["status"] == "feasible")  # a late plan is not in time
     grouped = hgs.groupby(index)
     table = grouped.agg(
         n=("n", "first"),
@@ -691,6 +708,12 @@ def summarize_scale(
         )
     if (table["hgs_reported"] < table["seeds"]).any():
         lines.append(f"{unknown}: some HGS seed had not reported by then (still building its initial population)")
+    late = int((frame["status"] == LATE).sum())
+    if late:
+        lines.append(
+            f"late: {late} HGS run(s) had reported nothing by their time limit and ended more than "
+            f"{TIME_TOLERANCE:.0%} after it (their plans are not counted)"
+        )
     if not (frame["solver"] == "ortools").any():
         lines.append(f"OR-Tools: no rows{f' ({ortools_note})' if ortools_note else ''}; its columns are empty")
     else:

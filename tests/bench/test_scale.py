@@ -153,6 +153,23 @@ def test_best_until_reads_the_trace() -> None:
     assert bench._best_until(trace, 3.0) == (20.0, 3)
 
 
+@pytest.mark.parametrize(
+    "reported, iterations, wall, last, expected",
+    [
+        (20.0, 3, 5.0, False, ("feasible", 20.0)),
+        (None, 0, 5.0, False, (bench.NOT_REPORTED, None)),
+        (None, 2, 5.0, False, ("no_solution", None)),
+        (20.0, 3, 10.2, True, ("feasible", 19.0)),  # in time: the run's verified plan
+        (None, 0, 10.2, True, ("feasible", 19.0)),
+        (None, 0, 14.0, True, (bench.LATE, 19.0)),  # plan only after the time limit
+        (20.0, 3, 14.0, True, ("feasible", 20.0)),  # what was reported by then
+    ],
+)
+def test_checkpoint_status(reported, iterations, wall, last, expected) -> None:
+    run = {"wall_s": wall, "objective": 19.0}
+    assert bench._checkpoint_status(reported, iterations, run, 10.0, last) == expected
+
+
 def _row(instance: str, n: int, solver: str, seed: object, t: float, objective: object, **extra: object) -> dict:
     status = extra.pop("status", "feasible" if objective is not None else "no_solution")
     return dict(
@@ -184,6 +201,8 @@ def test_table_compares_every_seed_with_ortools() -> None:
         _row("B", 1000, "hgs", 0, 30.0, 480.0, **big),
         _row("B", 1000, "ortools", None, 10.0, None),
         _row("B", 1000, "ortools", None, 30.0, 470.0),
+        _row("C", 1000, "hgs", 0, 10.0, 400.0, status=bench.LATE, **big),
+        _row("C", 1000, "ortools", None, 10.0, 450.0),
     ]
     table = bench.scale_table(rows)
     assert pd.isna(table.loc[("A", 10.0), "hgs_better"])  # seed 0 had not reported
@@ -191,10 +210,12 @@ def test_table_compares_every_seed_with_ortools() -> None:
     assert table.loc[("A", 30.0), "hgs"] == pytest.approx(97.0)
     assert table.loc[("B", 10.0), "hgs_better"] == True  # noqa: E712  (OR-Tools has none)
     assert table.loc[("B", 30.0), "rel_diff"] == pytest.approx(10 / 470)
+    assert table.loc[("C", 10.0), "hgs_better"] == False  # noqa: E712  (its plan came late)
+    assert pd.isna(table.loc[("C", 10.0), "hgs"])
     growth = bench.ls_growth(rows)
     assert growth.loc[("random", "tight"), "ratio_1000_100"] == pytest.approx(15.0)
     text = bench.summarize_scale(rows)
-    assert "15.0x" in text and "at 1 of 3 instance x checkpoint pairs" in text and "not reported" in text
+    assert "15.0x" in text and "at 1 of 4 instance x checkpoint pairs" in text and "not reported" in text
     no_ortools = bench.summarize_scale([r for r in rows if r["solver"] == "hgs"], ortools_note="not installed")
     assert "OR-Tools: no rows (not installed)" in no_ortools
 
