@@ -214,6 +214,11 @@ def _planted_routes(pts: np.ndarray, demand: np.ndarray, d: np.ndarray) -> list[
     return routes
 
 
+def _vehicles(demand: np.ndarray, routes: Sequence[Sequence[int]]) -> int:
+    """``⌈1.3 · total demand / capacity⌉``, or the planted plan's route count if larger."""
+    return max(math.ceil(1.3 * demand.sum() / _CAPACITY), len(routes))
+
+
 def _planted_starts(routes: Sequence[Sequence[int]], d: np.ndarray, n: int) -> np.ndarray:
     """Service starts of the planted plan (no waiting), index by customer (depot 0)."""
     start = np.zeros(n + 1)
@@ -268,13 +273,12 @@ def scale_instance(n: int, *, layout: str = "random", windows: str = "tight", se
         due = np.ceil(start + rng.uniform(1.0, width, size=n + 1))
         ready[0] = 0.0
         due[0] = float(math.ceil(due[1:].max() + _SERVICE + d[1:, 0].max()) + 1)
-    vehicles = max(math.ceil(1.3 * demand.sum() / _CAPACITY), len(routes))
     return ProblemData.from_coordinates(
         pts,
         ready=ready,
         due=due,
         capacity=_CAPACITY,
-        vehicles=vehicles,
+        vehicles=_vehicles(demand, routes),
         demand=demand,
         service_time=service,
         name=scale_name(n, layout, windows, seed),
@@ -402,8 +406,7 @@ def _instance_columns(n: int, layout: str, windows: str, instance_seed: int) -> 
 def _fleet(n: int, layout: str, seed: int) -> tuple[int, float]:
     """Vehicles and capacity of the instances of ``(n, layout, seed)`` (the same for every window regime)."""
     pts, demand = _customers(n, layout, seed)
-    routes = _planted_routes(pts, demand, _distances(pts))
-    return max(math.ceil(1.3 * demand.sum() / _CAPACITY), len(routes)), _CAPACITY
+    return _vehicles(demand, _planted_routes(pts, demand, _distances(pts))), _CAPACITY
 
 
 def scale_sweep(
@@ -623,24 +626,28 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     index = ["instance", "time_limit"]
     hgs = frame[frame["solver"] == "hgs"].copy()
     hgs["objective"] = hgs["objective"].where(hgs["status"] == "feasible")  # a late plan is not in time
-    grouped = hgs.groupby(index)
-    table = grouped.agg(
-        n=("n", "first"),
-        layout=("layout", "first"),
-        windows=("windows", "first"),
+    table = frame.groupby(index).agg(n=("n", "first"), layout=("layout", "first"), windows=("windows", "first"))
+    runs = hgs.groupby(index).agg(
         hgs=("objective", "mean"),
         hgs_worst=("objective", "max"),
         hgs_feasible=("objective", "count"),
         hgs_reported=("status", lambda s: int((s != NOT_REPORTED).sum())),
         seeds=("objective", "size"),
     )
+    table = table.join(runs)
+    for column in ("hgs_feasible", "hgs_reported", "seeds"):
+        table[column] = table[column].fillna(0).astype(int)
     ort = frame[frame["solver"] == "ortools"].groupby(index)["objective"].min()
     has_ortools = frame[frame["solver"] == "ortools"].groupby(index).size()
     table["ortools"] = ort.reindex(table.index)
     table["rel_diff"] = (table["hgs"] - table["ortools"]) / table["ortools"].where(table["ortools"] != 0)
     all_feasible = table["hgs_feasible"] == table["seeds"]
     better = all_feasible & (table["ortools"].isna() | (table["hgs_worst"] < table["ortools"]))
-    known = (has_ortools.reindex(table.index).fillna(0) > 0) & (table["hgs_reported"] == table["seeds"])
+    known = (
+        (has_ortools.reindex(table.index).fillna(0) > 0)
+        & (table["seeds"] > 0)
+        & (table["hgs_reported"] == table["seeds"])
+    )
     table["hgs_better"] = better.where(known)
     return table.sort_values(["n", "layout", "windows", "instance", "time_limit"])
 
@@ -723,6 +730,8 @@ def summarize_scale(
             "instance x checkpoint pairs"
         )
     runs = _runs(frame)
+    if runs.empty:
+        return "\n".join(lines)
     lines.append("")
     lines.append(
         "instance                             runs  ls_time_s  iterations/s  t_feasible_s  t_first_iter_s  "

@@ -218,6 +218,8 @@ def test_table_compares_every_seed_with_ortools() -> None:
     assert "15.0x" in text and "at 1 of 4 instance x checkpoint pairs" in text and "not reported" in text
     no_ortools = bench.summarize_scale([r for r in rows if r["solver"] == "hgs"], ortools_note="not installed")
     assert "OR-Tools: no rows (not installed)" in no_ortools
+    only_ortools = bench.scale_table([r for r in rows if r["solver"] == "ortools"])
+    assert only_ortools.loc[("B", 30.0), "ortools"] == 470.0 and only_ortools["hgs_better"].isna().all()
 
 
 @pytest.mark.parametrize(
