@@ -78,6 +78,7 @@ __all__ = [
     "SCALE_KEY",
     "SCALE_SOLVERS",
     "SIZES",
+    "TIME_TOLERANCE",
     "WINDOWS",
     "hgs_scale_case",
     "ls_growth",
@@ -636,7 +637,7 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     )
     table = table.join(runs)
     for column in ("hgs_feasible", "hgs_reported", "seeds"):
-        table[column] = table[column].fillna(0).astype(int)
+        table[column] = pd.to_numeric(table[column], errors="coerce").fillna(0).astype(int)
     ort = frame[frame["solver"] == "ortools"].groupby(index)["objective"].min()
     has_ortools = frame[frame["solver"] == "ortools"].groupby(index).size()
     table["ortools"] = ort.reindex(table.index)
