@@ -442,13 +442,14 @@ def scale_sweep(
     if not (isinstance(ls_runs, (int, np.integer)) and ls_runs >= 0):
         raise InputError(f"ls_runs: must be a non-negative integer, got {ls_runs!r}")
     out: list[Case] = []
-    for n in sizes:
-        for layout in layouts:
-            for regime in windows:
-                for iseed in instance_seeds:
+    once = dict.fromkeys  # a value given twice is run once
+    for n in once(sizes):
+        for layout in once(layouts):
+            for regime in once(windows):
+                for iseed in once(instance_seeds):
                     spec = (int(n), layout, regime, int(iseed))
                     base = _instance_columns(*spec)
-                    for seed in seeds:
+                    for seed in once(seeds):
                         keys = tuple({**base, "solver": "hgs", "seed": int(seed), "time_limit": c} for c in cps)
                         args = (base, spec, int(seed), cps, int(ls_runs))
                         out.append(Case(f"{base['instance']} hgs seed={seed}", hgs_scale_case, args, keys))

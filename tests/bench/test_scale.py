@@ -143,7 +143,7 @@ def test_sweep_cases_and_keys() -> None:
     assert len(sweep) == 8
     assert [k["time_limit"] for k in sweep[0].keys] == [1.0, 3.0]
     assert sweep[2].keys[0]["seed"] is None and sweep[2].keys[0]["solver"] == "ortools"
-    assert len(bench.scale_sweep(sizes=[20], layouts=["random"], windows=["tight"], ortools=False)) == 1
+    assert len(bench.scale_sweep(sizes=[20, 20], layouts=["random"], windows=["tight"], ortools=False)) == 1
 
 
 def test_best_until_reads_the_trace() -> None:
