@@ -41,8 +41,9 @@ worker's peak so far.
 HGS reports progress once per offspring, so a plan found while the initial population is being
 built is seen at the first offspring: ``time_to_feasible_s`` is the wall time of the first
 iteration record holding a feasible plan (an upper bound), ``first_iteration_s`` that of the
-first record. A checkpoint before the first record has status ``not_reported`` (whether the
-search had a plan then is unknown), except the last one when the run ended within 5 % of it:
+first record. A run that ends without a plan is ``no_solution`` at every checkpoint. Otherwise a
+checkpoint before the first record has status ``not_reported`` (whether the search had a plan
+then is unknown), except the last one when the run ended within 5 % of it:
 that one takes the run's final, verified plan. A run that ended later than that, with nothing
 reported by its last checkpoint, gets status ``late`` there (the objective is its final plan's;
 the tables do not count it as in time).
@@ -479,16 +480,16 @@ def _checkpoint_status(
 ) -> tuple[str, float | None]:
     """Status and objective of one checkpoint from what was reported by then (and, at the last, the run's end)."""
     in_time = run["wall_s"] <= checkpoint * (1 + TIME_TOLERANCE)
-    if last and run["objective"] is not None:
+    if run["objective"] is None:
+        return "no_solution", None  # none at the end, so none at any checkpoint
+    if last:
         if in_time:
             return "feasible", run["objective"]  # the verified plan, also without an offspring by then
         if objective is None:
             return LATE, run["objective"]  # the run's plan, but after its time limit
     if objective is not None:
         return "feasible", objective
-    if iterations == 0 and not (last and in_time):
-        return NOT_REPORTED, None
-    return "no_solution", None
+    return (NOT_REPORTED if iterations == 0 else "no_solution"), None
 
 
 def hgs_scale_case(

@@ -168,6 +168,9 @@ def test_best_until_reads_the_trace() -> None:
 def test_checkpoint_status(reported, iterations, wall, last, expected) -> None:
     run = {"wall_s": wall, "objective": 19.0}
     assert bench._checkpoint_status(reported, iterations, run, 10.0, last) == expected
+    if reported is None:  # a run that ends without a plan had none at any checkpoint
+        ended_empty = {"wall_s": wall, "objective": None}
+        assert bench._checkpoint_status(None, iterations, ended_empty, 10.0, last) == ("no_solution", None)
 
 
 def _row(instance: str, n: int, solver: str, seed: object, t: float, objective: object, **extra: object) -> dict:
