@@ -10,13 +10,21 @@ from typing import Any
 from rccvrptw.cli.arguments import comma_list, nonnegative_int
 from rccvrptw.cli.bench import add_output_arguments
 
-__all__ = ["register", "run_scale"]
+__all__ = ["HELP_DEFAULTS", "register", "run_scale"]
+
+
+#: The study's defaults as the help states them (``rccvrptw.bench.scale`` is imported only when
+#: the study runs; a test checks that they agree).
+HELP_DEFAULTS = {
+    "sizes": "100,200,500,1000,2000",
+    "layouts": "random,clustered",
+    "windows": "tight,wide,none",
+    "checkpoints": "10,30,60,120",
+}
 
 
 def register(studies: Any) -> None:
     """Add the ``scale`` study to ``rccvrptw bench``."""
-    from rccvrptw.bench.scale import CHECKPOINTS, LAYOUTS, SIZES, WINDOWS
-
     p = studies.add_parser(
         "scale",
         help="HGS from 100 to 2000 customers (generated CCVRPTW and CCVRP) against OR-Tools",
@@ -25,18 +33,9 @@ def register(studies: Any) -> None:
         "iterations per second, time to a feasible plan, peak memory), and OR-Tools with each checkpoint as its "
         "time limit. Each solver run happens in a fresh process.",
     )
-    p.add_argument(
-        "--sizes",
-        type=comma_list(int, "--sizes"),
-        default=list(SIZES),
-        help=f"customers (default {','.join(map(str, SIZES))})",
-    )
-    p.add_argument(
-        "--layouts", type=comma_list(str, "--layouts"), default=list(LAYOUTS), help="random,clustered (default both)"
-    )
-    p.add_argument(
-        "--windows", type=comma_list(str, "--windows"), default=list(WINDOWS), help="tight,wide,none (default all)"
-    )
+    p.add_argument("--sizes", type=comma_list(int, "--sizes"), help=f"customers (default {HELP_DEFAULTS['sizes']})")
+    p.add_argument("--layouts", type=comma_list(str, "--layouts"), help=f"default {HELP_DEFAULTS['layouts']}")
+    p.add_argument("--windows", type=comma_list(str, "--windows"), help=f"default {HELP_DEFAULTS['windows']}")
     p.add_argument(
         "--instance-seeds", type=comma_list(int, "--instance-seeds"), default=[0], help="instance seeds (default 0)"
     )
@@ -44,9 +43,8 @@ def register(studies: Any) -> None:
     p.add_argument(
         "--checkpoints",
         type=comma_list(float, "--checkpoints"),
-        default=list(CHECKPOINTS),
         help="increasing seconds: objective recorded at each, the last is the HGS time limit, each one an "
-        f"OR-Tools time limit (default {','.join(f'{c:g}' for c in CHECKPOINTS)})",
+        f"OR-Tools time limit (default {HELP_DEFAULTS['checkpoints']})",
     )
     p.add_argument(
         "--ls-runs",
@@ -76,29 +74,29 @@ def _line(row: dict[str, Any]) -> str:
 
 def run_scale(args: argparse.Namespace) -> int:
     """``rccvrptw bench scale``."""
+    from rccvrptw.bench import scale
     from rccvrptw.bench.results import ResultsWriter
-    from rccvrptw.bench.scale import SCALE_COLUMNS, SCALE_KEY, ortools_available, scale_sweep, summarize_scale
     from rccvrptw.bench.sweep import run_sweep
     from rccvrptw.cli.bench import backend_of, run_sweep_command
 
     ortools = not args.no_ortools
-    note = "not asked for (--no-ortools)" if args.no_ortools else None
-    if ortools and not ortools_available():
+    note = "not run: --no-ortools" if args.no_ortools else None
+    if ortools and not scale.ortools_available():
         note = "OR-Tools is not installed: pip install 'rccvrptw[bench]'"
         print(f"rccvrptw: warning: {note}; running HGS only", file=sys.stderr)
         ortools = False
-    sweep = scale_sweep(
-        sizes=args.sizes,
-        layouts=args.layouts,
-        windows=args.windows,
+    sweep = scale.scale_sweep(
+        sizes=args.sizes or scale.SIZES,
+        layouts=args.layouts or scale.LAYOUTS,
+        windows=args.windows or tuple(scale.WINDOWS),
         instance_seeds=args.instance_seeds,
         seeds=args.seeds,
-        checkpoints=args.checkpoints,
+        checkpoints=args.checkpoints or scale.CHECKPOINTS,
         ortools=ortools,
         ls_runs=args.ls_runs,
     )  # bad options are errors before the results file is touched
     backend = backend_of(args)
-    writer = ResultsWriter(args.output, SCALE_COLUMNS, SCALE_KEY, resume=args.resume)
+    writer = ResultsWriter(args.output, scale.SCALE_COLUMNS, scale.SCALE_KEY, resume=args.resume)
 
     def study(**how: Any) -> None:
         run_sweep(sweep, writer=writer, **how)
@@ -111,5 +109,5 @@ def run_scale(args: argparse.Namespace) -> int:
         return code
     wanted = {writer.key_of(k) for case in sweep for k in case.keys}
     rows = [r for r in writer.rows() if writer.key_of(r) in wanted]
-    print(summarize_scale(rows, ortools_note=note))
+    print(scale.summarize_scale(rows, ortools_note=note))
     return 0

@@ -249,6 +249,18 @@ def test_cli_bad_values_exit_2_with_one_line(option: list[str], tmp_path, capsys
     assert not out.exists()
 
 
+def test_cli_help_states_the_study_defaults() -> None:
+    """The command line names the defaults without importing the study; they are the study's."""
+    from rccvrptw.cli.bench_scale import HELP_DEFAULTS
+
+    assert {
+        "sizes": ",".join(map(str, bench.SIZES)),
+        "layouts": ",".join(bench.LAYOUTS),
+        "windows": ",".join(bench.WINDOWS),
+        "checkpoints": ",".join(f"{c:g}" for c in bench.CHECKPOINTS),
+    } == HELP_DEFAULTS
+
+
 def test_ortools_case_on_a_tiny_instance() -> None:
     """OR-Tools' row: its plan on the generated instance, in a fresh process."""
     pytest.importorskip("ortools")
