@@ -59,7 +59,7 @@ import resource
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import pandas as pd
@@ -145,6 +145,8 @@ LATE = "late"
 
 #: A run's last checkpoint takes its final (verified) plan when it stopped within this share of it.
 TIME_TOLERANCE = 0.05
+
+_T = TypeVar("_T")
 
 _SQUARE = 1000.0
 _CAPACITY = 100.0
@@ -294,7 +296,7 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def _in_fresh_process(run: Callable[..., dict[str, Any]], *args: Any) -> dict[str, Any]:
+def _in_fresh_process(run: Callable[..., _T], *args: Any) -> _T:
     """``run(*args)`` in a new process (its peak memory its own); in this one when it cannot have children."""
     if multiprocessing.current_process().daemon:
         return run(*args)

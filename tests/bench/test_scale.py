@@ -261,6 +261,20 @@ def test_cli_help_states_the_study_defaults() -> None:
     } == HELP_DEFAULTS
 
 
+def test_runs_happen_in_a_fresh_process_unless_daemonic(monkeypatch) -> None:
+    """A solver run gets its own process (its own peak memory); a daemonic worker runs it itself."""
+    import multiprocessing
+    import os
+
+    assert bench._in_fresh_process(os.getpid) != os.getpid()
+
+    class Daemon:
+        daemon = True
+
+    monkeypatch.setattr(multiprocessing, "current_process", lambda: Daemon())
+    assert bench._in_fresh_process(os.getpid) == os.getpid()
+
+
 def test_ortools_case_on_a_tiny_instance() -> None:
     """OR-Tools' row: its plan on the generated instance, in a fresh process."""
     pytest.importorskip("ortools")
