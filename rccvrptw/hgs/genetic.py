@@ -45,6 +45,9 @@ class RunResult:
         One record per iteration.
     iterations, runtime_s, time_to_best_s
         Offspring generated, seconds of search, seconds until ``best`` was found.
+    improvements
+        ``(seconds of search, objective)`` each time the best feasible plan improved, the
+        initial population included: the run's anytime profile.
     """
 
     best: Individual | None
@@ -53,6 +56,7 @@ class RunResult:
     iterations: int
     runtime_s: float
     time_to_best_s: float
+    improvements: tuple[tuple[float, float], ...] = ()
 
 
 class GeneticAlgorithm:
@@ -93,6 +97,7 @@ class GeneticAlgorithm:
         self._best: Individual | None = None
         self._t0 = time.perf_counter()
         self._time_to_best = math.nan
+        self._improvements: list[tuple[float, float]] = []
 
     def run(
         self,
@@ -124,20 +129,30 @@ class GeneticAlgorithm:
             iteration,
             time.perf_counter() - self._t0,
             self._time_to_best,
+            tuple(self._improvements),
         )
 
     def _best_cost(self) -> float:
         return self._best.objective if self._best is not None else math.inf
 
     def _initial_population(self, deadline: float) -> None:
-        """The given solutions, then seeds by construction, then random giant tours."""
+        """The given solutions, then seeds by construction, then random giant tours.
+
+        With a finite ``deadline`` the generation stops once it has used the share
+        ``initial_time_share`` of the time (after two individuals at least): on large
+        instances, where one search from a random plan takes seconds, the offspring then get
+        the rest rather than the initial population all of it.
+        """
         for ind in self.initial_solutions:
             self._educate(ind)
         pop = self.params.population
         n = self.inst.num_customers
         noise_scale = float(np.mean(self.inst.tab.base)) if n > 0 else 0.0
+        start = time.perf_counter()
+        until = start + pop.initial_time_share * (deadline - start) if math.isfinite(deadline) else math.inf
         for k in range(pop.initial_size_factor * pop.min_pop_size):
-            if time.perf_counter() >= deadline:
+            now = time.perf_counter()
+            if now >= deadline or (now >= until and k >= 2):
                 break
             cost = self.penalty_manager.cost_evaluator()
             if k < self.params.search.constructed and self.inst.tours is None:
@@ -178,6 +193,7 @@ class GeneticAlgorithm:
         if ind.feasible and (best is None or ind.objective < best.objective - BETTER * max(1.0, abs(best.objective))):
             self._best = ind
             self._time_to_best = time.perf_counter() - self._t0
+            self._improvements.append((self._time_to_best, ind.objective))
 
     def _record(self, iteration: int, ind: Individual) -> IterationRecord:
         cost = self.penalty_manager.cost_evaluator()

@@ -190,7 +190,11 @@ class Workspace(NamedTuple):
 
     ``counters[0]`` counts applied moves (it is also the move timestamp), ``counters[1]``
     move evaluations; ``modified[r]`` is the timestamp of route ``r``'s last change and
-    ``last_tested[u]`` the timestamp at which customer ``u`` was last tested.
+    ``last_tested[u]`` the timestamp at which customer ``u`` was last tested. SWAP* keeps
+    its per-route tables in ``removal`` (cost change of removing each customer),
+    ``insertion``/``insertion_at`` (the three best insertion costs and positions of each
+    customer into the other route) and ``guess``/``shortlist`` (positions ranked by estimate),
+    so that the kernels allocate nothing per route pair.
     """
 
     leave: FloatArray
@@ -202,6 +206,11 @@ class Workspace(NamedTuple):
     other_sequence: IntArray
     last_tested: IntArray
     counters: IntArray
+    removal: FloatArray
+    insertion: FloatArray
+    insertion_at: IntArray
+    guess: FloatArray
+    shortlist: IntArray
 
 
 def neighbours(tab: Tables, params: NeighbourhoodParams | None = None) -> tuple[IntArray, IntArray]:
@@ -327,5 +336,18 @@ def workspace(inst: SearchInstance) -> Workspace:
         return np.zeros(size, dtype=np.int64)
 
     return Workspace(
-        np.zeros(width), ints(size), ints(k), ints(size), ints(size), ints(size), ints(size), ints(n + 1), ints(2)
+        np.zeros(width),
+        ints(size),
+        ints(k),
+        ints(size),
+        ints(size),
+        ints(size),
+        ints(size),
+        ints(n + 1),
+        ints(2),
+        np.zeros((2, size)),
+        np.zeros((2, size, 3)),
+        np.zeros((2, size, 3), dtype=np.int64),
+        np.zeros(size),
+        ints(size),
     )

@@ -44,6 +44,8 @@ single-wave variants neither run nor compile them.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit, types
 from numba.extending import overload
@@ -64,6 +66,15 @@ __all__ = [
     "state_totals",
     "store_state",
 ]
+
+#: Options of the kernels that allocate nothing: compiled without numba's reference counting
+#: (``_nrt=False``), they borrow the arrays of their tuple arguments instead of counting a
+#: reference to each on entry and releasing it on every exit. numba emits those counts as
+#: atomic operations per array of ``inst``, ``st`` and ``ws`` per call, and its pruning pass
+#: leaves them in functions with several exits: they took over half the local search's time
+#: (profiled with ``perf``; 0.072 s → 0.023 s per search from a random plan at n = 100). The
+#: callers, which allocate, keep them alive for the call.
+_BORROWED: dict[str, Any] = {"_nrt": False}
 
 # A move is applied when it lowers the penalised cost by more than
 # ``IMPROVEMENT · (1 + |cost|)`` (the library's one improvement threshold, made relative).
@@ -187,7 +198,7 @@ def _any_finite(f, i, kmax):  # type: ignore[no-untyped-def]
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _split_from(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
     """Relax every route ``tour[i..j]`` out of label column ``i`` of the split."""
     if inst.composite is not None:
@@ -221,7 +232,7 @@ def _split_from(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: igno
             break
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _split_from_weighted(inst, tour, pen, max_load, f, pred, buf, i, kmax):  # type: ignore[no-untyped-def]
     """:func:`_split_from` for an objective other than the seed's (:func:`_serve`, :func:`_close`)."""
     tab, terms = inst.tab, inst.terms
@@ -321,7 +332,7 @@ def ox_crossover(p1, p2, a, b, out):  # type: ignore[no-untyped-def]
 # arithmetic of a step (``rccvrptw.schedule_jit``).
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
     """Recompute the prefix data of route ``r``."""
     if inst.composite is not None:
@@ -351,7 +362,7 @@ def _update_route(inst, st, r):  # type: ignore[no-untyped-def]
     st.closing[r] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _update_route_weighted(inst, st, r):  # type: ignore[no-untyped-def]
     """:func:`_update_route` for an objective other than the seed's (and for tours)."""
     if inst.tours is not None:
@@ -394,7 +405,7 @@ def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
     return _penalised(obj, st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of route ``r`` rewritten as ``r[1..i] + ins[:nins] + r[j..L]``."""
     if inst.tours is not None:
@@ -444,7 +455,7 @@ def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untype
     return _penalised(lat, warp, load, capacity, pen)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """:func:`_eval_mod` for an objective other than the seed's: the stops' terms by :func:`_serve`,
     the route's end by :func:`_close` (or the stored closing terms once re-synchronised)."""
@@ -544,7 +555,7 @@ def _eval_mod_weighted_call_impl(inst, st, r, i, ins, nins, j, buf, pen):  # typ
     return lambda inst, st, r, i, ins, nins, j, buf, pen: _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _apply_mod(inst, st, ws, r, i, ins, nins, j):  # type: ignore[no-untyped-def]
     """Rewrite route ``r`` as ``r[1..i] + ins[:nins] + r[j..L]`` and refresh its prefix data."""
     tmp = ws.scratch
@@ -576,7 +587,7 @@ def eval_move(inst, st, r, i, ins, j, pen):  # type: ignore[no-untyped-def]
     return _eval_mod(inst, st, r, i, ins, ins.shape[0], j, buf, pen)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def load_state(inst, st, tour, rlen):  # type: ignore[no-untyped-def]
     """Fill the route state from a tour cut into consecutive routes of lengths ``rlen``."""
     routes, length = st.routes, st.length
@@ -589,7 +600,7 @@ def load_state(inst, st, tour, rlen):  # type: ignore[no-untyped-def]
         _update_route(inst, st, r)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def store_state(st, tour, rlen_out):  # type: ignore[no-untyped-def]
     """Write the routes back as a tour and route lengths."""
     routes, length = st.routes, st.length
@@ -601,7 +612,7 @@ def store_state(st, tour, rlen_out):  # type: ignore[no-untyped-def]
             m += 1
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
     """(objective, warp, capacity excess, penalised cost) of the whole state."""
     if inst.tours is not None:
@@ -646,7 +657,7 @@ def _try_two(inst, st, ws, pen, ru, iu, insu, nu, ju, rv, iv, insv, nv, jv):  # 
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _try_seq(inst, st, ws, pen, r, seq, L):  # type: ignore[no-untyped-def]
     """Evaluate route ``r`` replaced by ``seq[1..L]`` (same length) and apply if improving."""
     routes = st.routes
@@ -754,7 +765,7 @@ def _two_opt_star(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped
     return _try_two(inst, st, ws, pen, ru, pu, insa, pv, Lu + 1, rv, 0, insb, nb, pv + 1)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _inter(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
     """Inter-route moves of ``u = ru[pu]`` around position ``pv`` of route ``rv`` (0 = depot)."""
     if _relocations(inst, st, ws, pen, ru, pu, rv, pv):
@@ -764,7 +775,7 @@ def _inter(inst, st, ws, pen, ru, pu, rv, pv):  # type: ignore[no-untyped-def]
     return _two_opt_star(inst, st, ws, pen, ru, pu, rv, pv)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _relocated(routes, L, r, pu, pv, variant, seq):  # type: ignore[no-untyped-def]
     """Route ``r`` with block (u), (u, x) or (x, u) (``variant`` 0, 1, 2) moved after position ``pv``."""
     blen = 1 if variant == 0 else 2
@@ -787,7 +798,7 @@ def _relocated(routes, L, r, pu, pv, variant, seq):  # type: ignore[no-untyped-d
                     m += 1
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _intra(inst, st, ws, pen, r, pu, pv):  # type: ignore[no-untyped-def]
     """Intra-route moves of ``u = r[pu]`` and ``v = r[pv]``: relocate, swap, 2-opt."""
     seq = ws.sequence
@@ -826,14 +837,13 @@ def _intra(inst, st, ws, pen, r, pu, pv):  # type: ignore[no-untyped-def]
 # ---------------------------------------------------------------------- SWAP*
 
 
-@njit(cache=True)
-def _removal_deltas(inst, st, ws, pen, r, c):  # type: ignore[no-untyped-def]
+@njit(cache=True, **_BORROWED)
+def _removal_deltas(inst, st, ws, pen, r, c, rem):  # type: ignore[no-untyped-def]
+    """``rem[p]``: the change of route ``r``'s cost ``c`` when its ``p``-th customer leaves."""
     first, buf = ws.first, ws.leave
     L = st.length[r]
-    rem = np.empty(L + 1)
     for p in range(1, L + 1):
         rem[p] = _eval_mod(inst, st, r, p - 1, first, 0, p + 1, buf, pen) - c
-    return rem
 
 
 @njit(cache=True, inline="always")
@@ -856,22 +866,93 @@ def _keep_three(best, pos, pa, val, q):  # type: ignore[no-untyped-def]
             pos[pa, 2] = q
 
 
-@njit(cache=True)
-def _best_insertions(inst, st, ws, pen, ra, rb, cb):  # type: ignore[no-untyped-def]
-    """The three best insertion positions (after position ``q``) of every customer of ``ra`` into ``rb``."""
+#: Insertion positions per customer and route that SWAP* evaluates exactly, the best by
+#: :func:`_insertion_estimate`.
+_SHORTLIST = 6
+
+
+@njit(cache=True, inline="always")
+def _insertion_estimate(inst, st, pen, r, q, c):  # type: ignore[no-untyped-def]
+    """A cheap guess of the cost of inserting ``c`` after position ``q`` of route ``r``, in ``O(1)``.
+
+    ``c``'s worst-case start (late starts sent back to the due time, the lateness priced as
+    warp), plus the delay it causes at the next stop times the stops after ``q``, as if no
+    waiting absorbed it. Only ranks positions: SWAP* evaluates its shortlist exactly.
+    """
+    tab = inst.tab
+    top = tab.layers
+    L = st.length[r]
+    prev = st.routes[r, q]
+    b = tab.base[prev, c]
+    e = tab.deviated[prev, c]
+    t = e if tab.absorbing or (top > 0 and e > b) else b
+    s = st.leave[r, q, top] + t
+    if s < tab.ready[c]:
+        s = tab.ready[c]
+    late = s - tab.due[c]
+    est = 0.0
+    if late > 0.0:
+        s = tab.due[c]
+        est = pen.time_warp * late
+    est += s
+    if q < L:
+        nxt = st.routes[r, q + 1]
+        b = tab.base[c, nxt]
+        e = tab.deviated[c, nxt]
+        t = e if tab.absorbing or (top > 0 and e > b) else b
+        a = s + tab.service[c] + t
+        if a < tab.ready[nxt]:
+            a = tab.ready[nxt]
+        delay = a - (st.leave[r, q + 1, top] - tab.service[nxt])
+        if delay > 0.0:
+            est += delay * (L - q)
+    return est
+
+
+@njit(cache=True, **_BORROWED)
+def _best_insertions(inst, st, ws, pen, ra, rb, cb, best, pos):  # type: ignore[no-untyped-def]
+    """The three best insertion positions (after position ``q``) of every customer of ``ra`` into ``rb``.
+
+    Row ``pa`` of ``best``/``pos`` gets the costs and positions for the ``pa``-th customer.
+
+    Positions are shortlisted by :func:`_insertion_estimate` (the :data:`_SHORTLIST` best)
+    and the shortlist evaluated exactly, so a pair of long routes costs ``O(La · Lb)``
+    estimates and ``O(La)`` exact evaluations instead of ``O(La · Lb)`` of them.
+    """
     first, buf, counters = ws.first, ws.leave, ws.counters
     routes = st.routes
     La = st.length[ra]
     Lb = st.length[rb]
-    best = np.full((La + 1, 3), np.inf)
-    pos = np.full((La + 1, 3), -1, dtype=np.int64)
+    guess, short = ws.guess, ws.shortlist
     for pa in range(1, La + 1):
-        first[0] = routes[ra, pa]
+        for t in range(3):
+            best[pa, t] = np.inf
+            pos[pa, t] = -1
+        c = routes[ra, pa]
+        first[0] = c
+        if Lb + 1 <= _SHORTLIST:
+            for q in range(Lb + 1):
+                _keep_three(best, pos, pa, _eval_mod(inst, st, rb, q, first, 1, q + 1, buf, pen) - cb, q)
+            counters[1] += Lb + 1
+            continue
+        m = 0
         for q in range(Lb + 1):
-            val = _eval_mod(inst, st, rb, q, first, 1, q + 1, buf, pen) - cb
-            _keep_three(best, pos, pa, val, q)
-        counters[1] += Lb + 1
-    return best, pos
+            g = _insertion_estimate(inst, st, pen, rb, q, c)
+            if m == _SHORTLIST and g >= guess[m - 1]:
+                continue
+            t = m if m < _SHORTLIST else m - 1
+            while t > 0 and guess[t - 1] > g:  # insertion into the sorted shortlist
+                guess[t] = guess[t - 1]
+                short[t] = short[t - 1]
+                t -= 1
+            guess[t] = g
+            short[t] = q
+            if m < _SHORTLIST:
+                m += 1
+        for t in range(m):
+            q = short[t]
+            _keep_three(best, pos, pa, _eval_mod(inst, st, rb, q, first, 1, q + 1, buf, pen) - cb, q)
+        counters[1] += m
 
 
 @njit(cache=True, inline="always")
@@ -884,7 +965,7 @@ def _insertion_into(best, pos, pv, pu):  # type: ignore[no-untyped-def]
     return pu - 1, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _build_exchange(routes, r, L, pu, q, v, out):  # type: ignore[no-untyped-def]
     """Route ``r`` without its ``pu``-th customer and with ``v`` after original position ``q``."""
     m = 0
@@ -901,7 +982,7 @@ def _build_exchange(routes, r, L, pu, q, v, out):  # type: ignore[no-untyped-def
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _swap_star(inst, st, ws, pen, r1, r2):  # type: ignore[no-untyped-def]
     """SWAP*: exchange ``u ∈ r1`` and ``v ∈ r2``, each inserted at its best position in the other route.
 
@@ -916,11 +997,13 @@ def _swap_star(inst, st, ws, pen, r1, r2):  # type: ignore[no-untyped-def]
         return False
     c1 = _route_cost(inst, st, r1, pen)
     c2 = _route_cost(inst, st, r2, pen)
-    rem1 = _removal_deltas(inst, st, ws, pen, r1, c1)
-    rem2 = _removal_deltas(inst, st, ws, pen, r2, c2)
+    rem1, rem2 = ws.removal[0], ws.removal[1]
+    best1, best2, pos1, pos2 = ws.insertion[0], ws.insertion[1], ws.insertion_at[0], ws.insertion_at[1]
+    _removal_deltas(inst, st, ws, pen, r1, c1, rem1)
+    _removal_deltas(inst, st, ws, pen, r2, c2, rem2)
     ws.counters[1] += L1 + L2
-    best1, pos1 = _best_insertions(inst, st, ws, pen, r2, r1, c1)
-    best2, pos2 = _best_insertions(inst, st, ws, pen, r1, r2, c2)
+    _best_insertions(inst, st, ws, pen, r2, r1, c1, best1, pos1)
+    _best_insertions(inst, st, ws, pen, r1, r2, c2, best2, pos2)
     best_est = -_threshold(c1 + c2)
     bu = -1
     bv = -1
@@ -951,7 +1034,7 @@ def _swap_star(inst, st, ws, pen, r1, r2):  # type: ignore[no-untyped-def]
 # ---------------------------------------------------------------------- the search
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _customer_moves(inst, st, ws, pen, u, loop):  # type: ignore[no-untyped-def]
     """Every move of customer ``u`` with its granular neighbours; True when one was applied."""
     neighbours, route_of, position, modified, length = inst.neighbours, st.route_of, st.position, ws.modified, st.length
@@ -993,17 +1076,60 @@ def _customer_moves(inst, st, ws, pen, u, loop):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _swap_star_pass(inst, st, ws, pen, pair_tested):  # type: ignore[no-untyped-def]
-    """SWAP* on every pair of non-empty routes changed since the pair was last tried."""
+def _neighbouring_routes(inst, st, most, near):  # type: ignore[no-untyped-def]
+    """Mark in ``near`` the pairs of routes (``r1 < r2``) that SWAP* tries: each route with the
+    ``most`` routes holding the most granular neighbours of its customers.
+
+    SWAP* exchanges two customers between routes, each inserted at its best position in the
+    other, so it pays only between close routes. Vidal (2022) keeps the pairs whose polar
+    sectors overlap, which still leaves ``O(K²)`` pairs when routes sweep wide sectors (time
+    windows make them); a fixed number of partners per route keeps a pass linear in ``K``
+    and needs no coordinates. Costs ``O(n · num_neighbours + K² · most)``.
+    """
+    neighbours, count, route_of = inst.neighbours, inst.neighbour_count, st.route_of
+    K = st.length.shape[0]
+    links = np.zeros((K, K), dtype=np.int64)
+    for u in range(1, neighbours.shape[0]):
+        ru = route_of[u]
+        for t in range(count[u]):
+            rv = route_of[neighbours[u, t]]
+            if rv != ru:
+                links[ru, rv] += 1
+    near[:, :] = False
+    for r1 in range(K):
+        row = links[r1]
+        for _ in range(most):
+            r2 = np.argmax(row)
+            if row[r2] == 0:
+                break
+            row[r2] = 0
+            if r1 < r2:
+                near[r1, r2] = True
+            else:
+                near[r2, r1] = True
+
+
+@njit(cache=True, inline="always")
+def _spent(ws, budget):  # type: ignore[no-untyped-def]
+    """Whether the local search has used its budget of move evaluations (none when negative)."""
+    return budget >= 0 and ws.counters[1] >= budget
+
+
+@njit(cache=True)
+def _swap_star_pass(inst, st, ws, pen, pair_tested, near, most, budget):  # type: ignore[no-untyped-def]
+    """SWAP* on every pair of neighbouring non-empty routes changed since the pair was last tried."""
     length, modified, counters = st.length, ws.modified, ws.counters
     K = length.shape[0]
     improved = False
+    _neighbouring_routes(inst, st, most, near)
     for r1 in range(K):
         if length[r1] == 0:
             continue
         for r2 in range(r1 + 1, K):
-            if length[r2] == 0 or pair_tested[r1, r2] >= max(modified[r1], modified[r2]):
+            if length[r2] == 0 or not near[r1, r2] or pair_tested[r1, r2] >= max(modified[r1], modified[r2]):
                 continue
+            if _spent(ws, budget):
+                return improved
             pair_tested[r1, r2] = counters[0]
             if _swap_star(inst, st, ws, pen, r1, r2):
                 improved = True
@@ -1011,14 +1137,18 @@ def _swap_star_pass(inst, st, ws, pen, pair_tested):  # type: ignore[no-untyped-
 
 
 @njit(cache=True)
-def local_search(inst, st, ws, tour, rlen, order, pen, use_swap_star):  # type: ignore[no-untyped-def]
+def local_search(inst, st, ws, tour, rlen, order, pen, swap_star_routes, budget):  # type: ignore[no-untyped-def]
     """Granular local search to a local optimum of the penalised cost (first improvement).
 
     Moves: relocate (1 or 2 customers, also reversed), swap (1-1, 2-1, 2-2), 2-opt,
     2-opt* (both orientations), insertion into an empty route, SWAP*. Route pairs untouched
     since a customer was last tested are skipped (move timestamps). ``tour``/``rlen`` are
     read and overwritten with the result; ``ws.counters`` hold the applied moves and move
-    evaluations. Returns (objective, warp, capacity excess, penalised cost).
+    evaluations. SWAP* pairs each route with its ``swap_star_routes`` closest routes
+    (:func:`_neighbouring_routes`; 0: no SWAP*). With ``budget ≥ 0`` the search stops once it
+    has evaluated that many moves (the caller's time limit, :class:`~rccvrptw.hgs.search.LocalSearch`),
+    leaving a plan that is improved but maybe not locally optimal. Returns (objective, warp,
+    capacity excess, penalised cost).
     """
     K = rlen.shape[0]
     load_state(inst, st, tour, rlen)
@@ -1026,18 +1156,26 @@ def local_search(inst, st, ws, tour, rlen, order, pen, use_swap_star):  # type: 
     ws.last_tested[:] = -1
     ws.counters[:] = 0
     pair_tested = np.full((K, K), -1, dtype=np.int64)
+    near = np.zeros((K, K), dtype=np.bool_)
     loop = 0
     improved = True
-    while improved and loop < 1000:
+    while improved and loop < 1000 and not _spent(ws, budget):
         improved = False
         for idx in range(order.shape[0]):
+            if _spent(ws, budget):
+                break
             if _customer_moves(inst, st, ws, pen, order[idx], loop):
                 improved = True
-        if use_swap_star and _swap_star_pass(inst, st, ws, pen, pair_tested):
-            improved = True
         if inst.tours is not None and _marker_pass_call(inst, st, ws, pen):
             improved = True
         loop += 1
+        # SWAP* once the customer moves are at a local optimum (as PyVRP orders its node and
+        # route operators): its passes are the costly ones, and most pairs it would try in
+        # the first loops change again before they converge.
+        if improved or swap_star_routes == 0 or _spent(ws, budget):
+            continue
+        if _swap_star_pass(inst, st, ws, pen, pair_tested, near, swap_star_routes, budget):
+            improved = True
     store_state(st, tour, rlen)
     return state_totals(inst, st, pen)
 
@@ -1203,7 +1341,7 @@ def _tour_cost(inst, k, cur, pen):  # type: ignore[no-untyped-def]
     return cur[w0 + _OBJ] + closing + pen.time_warp * (cur[w0 + _WARP] + rwarp) + pen.capacity * exc
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _tour_totals(inst, k, route, cur):  # type: ignore[no-untyped-def]
     """(objective, warp, capacity excess) of ``route`` (customers and markers) on slot ``k``, from scratch."""
     _tour_start(inst, k, cur)
@@ -1237,7 +1375,7 @@ def _plan_totals_tours(inst, tour, rlen, pen):  # type: ignore[no-untyped-def]
     return obj, warp, exc, obj + pen.time_warp * warp + pen.capacity * exc
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _update_route_tours(inst, st, r):  # type: ignore[no-untyped-def]
     """:func:`_update_route` for tours: every position keeps the whole cursor."""
     routes, leave, objective, warp, load = st.routes, st.leave, st.objective, st.warp, st.load
@@ -1328,7 +1466,7 @@ def _eval_mod_tours(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-
     return _tour_cost(inst, r, buf, pen)
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _state_totals_tours(inst, st, pen):  # type: ignore[no-untyped-def]
     length, leave = st.length, st.leave
     w0 = inst.tab.layers + 1
@@ -1344,7 +1482,7 @@ def _state_totals_tours(inst, st, pen):  # type: ignore[no-untyped-def]
     return obj, warp, exc, obj + pen.time_warp * warp + pen.capacity * exc
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _canonical(inst, seq, m):  # type: ignore[no-untyped-def]
     """Rewrite ``seq[:m]`` without the markers of empty trips, padded with markers to ``T − 1``; its length.
 
@@ -1386,7 +1524,7 @@ def _canonical(inst, seq, m):  # type: ignore[no-untyped-def]
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, **_BORROWED)
 def _marker_pass(inst, st, ws, pen):  # type: ignore[no-untyped-def]
     """Move each reload marker of each route to every other position (split, merge, shift trips)."""
     routes, length, seq = st.routes, st.length, ws.sequence

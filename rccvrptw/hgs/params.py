@@ -44,6 +44,9 @@ class PopulationParams:
         Closest individuals averaged in the broken-pairs diversity contribution.
     initial_size_factor
         Random individuals generated first, as a multiple of ``min_pop_size``.
+    initial_time_share
+        Under a time limit, the initial population stops growing once it has taken this
+        share of the time (after two individuals).
     """
 
     min_pop_size: int = 25
@@ -51,6 +54,7 @@ class PopulationParams:
     num_elite: int = 4
     num_close: int = 5
     initial_size_factor: int = 4
+    initial_time_share: float = 0.2
 
     def __post_init__(self) -> None:
         _check(self.min_pop_size >= 1, f"min_pop_size: must be at least 1, got {self.min_pop_size}")
@@ -59,6 +63,10 @@ class PopulationParams:
         _check(self.num_close >= 1, f"num_close: must be at least 1, got {self.num_close}")
         _check(
             self.initial_size_factor >= 1, f"initial_size_factor: must be at least 1, got {self.initial_size_factor}"
+        )
+        _check(
+            0 < self.initial_time_share <= 1,
+            f"initial_time_share: must be in (0, 1], got {self.initial_time_share}",
         )
 
 
@@ -124,11 +132,16 @@ class NeighbourhoodParams:
     weight_wait_time: float = 0.2
     weight_time_warp: float = 1.0
     swap_star: bool = True
+    swap_star_routes: int = 8
 
     def __post_init__(self) -> None:
         _check(self.num_neighbours >= 1, f"num_neighbours: must be at least 1, got {self.num_neighbours}")
         _check(self.weight_wait_time >= 0, f"weight_wait_time: must be non-negative, got {self.weight_wait_time}")
         _check(self.weight_time_warp >= 0, f"weight_time_warp: must be non-negative, got {self.weight_time_warp}")
+        _check(
+            _is_integer(self.swap_star_routes) and self.swap_star_routes >= 1,
+            f"swap_star_routes: must be a positive integer, got {self.swap_star_routes!r}",
+        )
 
 
 @dataclass(frozen=True)
@@ -249,6 +262,7 @@ class HgsParams:
     num_elite: int = PopulationParams.num_elite
     num_close: int = PopulationParams.num_close
     initial_size_factor: int = PopulationParams.initial_size_factor
+    initial_time_share: float = PopulationParams.initial_time_share
     # PenaltyParams
     target_feasible: float = PenaltyParams.target_feasible
     penalty_increase: float = PenaltyParams.penalty_increase
@@ -263,6 +277,7 @@ class HgsParams:
     weight_wait_time: float = NeighbourhoodParams.weight_wait_time
     weight_time_warp: float = NeighbourhoodParams.weight_time_warp
     swap_star: bool = NeighbourhoodParams.swap_star
+    swap_star_routes: int = NeighbourhoodParams.swap_star_routes
     # SearchParams
     split_load_factor: float = SearchParams.split_load_factor
     constructed: int = SearchParams.constructed

@@ -41,14 +41,30 @@ def individual(inst: SearchInstance, tour: IntArray, rlen: IntArray, cost_evalua
 class LocalSearch:
     """The compiled granular local search (``kernels.local_search``) as a :class:`SearchMethod`.
 
-    Customers are visited in a random order drawn from ``rng``. Counts its calls, the move
-    evaluations and the time spent.
+    Customers are visited in a random order drawn from ``rng``. SWAP* (``swap_star``) pairs
+    each route with the ``partners`` routes holding the most granular neighbours of its
+    customers. Counts its calls, the move evaluations and the time spent.
+
+    With a finite ``deadline`` (a ``time.perf_counter()`` value) a search is cut short when
+    it would run past it: it gets a budget of move evaluations, the time left times the rate
+    measured on this instance so far (:data:`FIRST_RATE` before any), so that one search of a
+    large instance cannot overrun a time limit.
     """
 
-    def __init__(self, inst: SearchInstance, rng: np.random.Generator, swap_star: bool = True) -> None:
+    def __init__(
+        self,
+        inst: SearchInstance,
+        rng: np.random.Generator,
+        swap_star: bool = True,
+        *,
+        partners: int = 8,
+        deadline: float = math.inf,
+    ) -> None:
         self.inst = inst
         self.rng = rng
         self.swap_star = bool(swap_star)
+        self.partners = int(partners) if swap_star else 0
+        self.deadline = float(deadline)
         self._state = route_state(inst)
         self._work = workspace(inst)
         self.calls = 0
@@ -61,12 +77,28 @@ class LocalSearch:
         order = self.rng.permutation(np.arange(1, self.inst.num_customers + 1, dtype=np.int64))
         t0 = time.perf_counter()
         obj, warp, exc, _ = kernels.local_search(
-            self.inst, self._state, self._work, tour, rlen, order, cost_evaluator, self.swap_star
+            self.inst, self._state, self._work, tour, rlen, order, cost_evaluator, self.partners, self._budget(t0)
         )
         self.time_s += time.perf_counter() - t0
         self.move_evaluations += int(self._work.counters[1])
         self.calls += 1
         return Individual(tour, rlen, float(obj), float(warp), float(exc))
+
+    def _budget(self, now: float) -> int:
+        """Move evaluations that fit before the deadline (-1: no limit)."""
+        if not math.isfinite(self.deadline):
+            return -1
+        rate = self.move_evaluations / self.time_s if self.time_s >= _RATE_AFTER_S else FIRST_RATE
+        return max(0, int((self.deadline - now) * rate))
+
+
+#: Move evaluations per second assumed before a search has measured its own (about half the
+#: rate measured on a 2-core machine at 100 and 1000 customers, so a first search stops early
+#: rather than late).
+FIRST_RATE = 1.0e6
+
+#: Seconds of local search after which the measured rate replaces :data:`FIRST_RATE`.
+_RATE_AFTER_S = 0.05
 
 
 class Split:

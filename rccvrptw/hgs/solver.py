@@ -57,6 +57,11 @@ class HgsInfo:
         Offspring generated after the initial population.
     time_to_best_s
         Seconds of search until the returned plan's cost was first reached.
+    time_to_feasible_s
+        Seconds of search until the first feasible plan (``nan`` if none).
+    improvements
+        ``(seconds of search, objective)`` each time the best feasible plan improved, from the
+        initial population on: the objective reached by any time, without a callback.
     local_searches, local_search_time_s
         Local searches run (initial population and repairs included) and their time.
     move_evaluations, move_evaluations_per_s
@@ -68,6 +73,8 @@ class HgsInfo:
     compile_s: float
     iterations: int
     time_to_best_s: float
+    time_to_feasible_s: float
+    improvements: tuple[tuple[float, float], ...]
     local_searches: int
     local_search_time_s: float
     move_evaluations: int
@@ -156,13 +163,13 @@ def _exercise(inst: SearchInstance, cost: CostEvaluator) -> None:
         routes = np.zeros(inst.num_customers + inst.num_slots * inst.markers, dtype=np.int64)
         kernels.split_tours(inst, tour, cost, 1.5, routes, rlen)
         kernels.plan_totals(inst, routes, rlen, cost)
-        kernels.local_search(inst, st, ws, routes, rlen, tour.copy(), cost, True)
+        kernels.local_search(inst, st, ws, routes, rlen, tour.copy(), cost, 8, -1)
         kernels.route_penalised_cost(inst, routes[: rlen[0]].copy(), 0, cost)
         kernels.eval_move(inst, st, 0, 0, tour[:1].copy(), 1, cost)
         return
     kernels.split(inst, tour, cost, 1.5, rlen)
     kernels.plan_totals(inst, tour, rlen, cost)
-    kernels.local_search(inst, st, ws, tour, rlen, tour.copy(), cost, True)
+    kernels.local_search(inst, st, ws, tour, rlen, tour.copy(), cost, 8, -1)
     kernels.ox_crossover(tour, tour[::-1].copy(), 1, 2, np.zeros_like(tour))
     kernels.route_penalised_cost(inst, tour, 0, cost)
     kernels.eval_move(inst, st, 0, 0, tour[:1].copy(), 1, cost)
@@ -189,7 +196,8 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
     rng = np.random.default_rng(int(params.seed))
     inst = search_instance(data, components.neighbourhood)
     penalties = PenaltyManager.for_instance(inst, components.penalty)
-    search = LocalSearch(inst, rng, components.neighbourhood.swap_star)
+    hood = components.neighbourhood
+    search = LocalSearch(inst, rng, hood.swap_star, partners=hood.swap_star_routes, deadline=deadline)
     initial = [] if ctx.initial_solution is None else [_from_solution(data, inst, ctx.initial_solution, penalties)]
     ga = GeneticAlgorithm(inst, components, rng, Population(components.population), penalties, search, initial)
     if table is not None:
@@ -202,6 +210,8 @@ def run(data: ProblemData, params: HgsParams, ctx: Context) -> Result:
         compile_s=compile_s,
         iterations=outcome.iterations,
         time_to_best_s=outcome.time_to_best_s,
+        time_to_feasible_s=outcome.improvements[0][0] if outcome.improvements else math.nan,
+        improvements=outcome.improvements,
         local_searches=search.calls,
         local_search_time_s=search.time_s,
         move_evaluations=search.move_evaluations,

@@ -172,7 +172,7 @@ def test_local_search_state_matches_the_plan(data: rc.ProblemData, w, prio, seed
     pen = CostEvaluator(float(rng.uniform(0.5, 20)), float(rng.uniform(0.5, 20)))
     kernels.split(inst, tour, pen, np.inf, rlen)
     order = rng.permutation(np.arange(1, data.num_customers + 1, dtype=np.int64))
-    obj, warp, exc, cost = kernels.local_search(inst, route_state(inst), workspace(inst), tour, rlen, order, pen, True)
+    obj, warp, exc, cost = kernels.local_search(inst, route_state(inst), workspace(inst), tour, rlen, order, pen, 8, -1)
     assert (obj, warp, exc, cost) == pytest.approx(kernels.plan_totals(inst, tour, rlen, pen), rel=1e-9, abs=1e-9)
     if warp <= TOLERANCE and exc <= TOLERANCE:
         routes = [tour[a:b].tolist() for a, b in itertools.pairwise(np.r_[0, np.cumsum(rlen)]) if b > a]
