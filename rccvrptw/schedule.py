@@ -672,8 +672,9 @@ def infeasibility_reasons(data: ProblemData) -> list[str]:
     tab = tables(data, "worst")
     fl = fleet(data, "worst")
     reasons: list[str] = []
+    starts = _distinct_starts(fl)
     for i in data.customers:
-        direct = _earliest_direct(tab, fl, i)
+        direct = _earliest_direct(tab, fl, starts, i)
         if direct is None:
             continue
         arr, leave, late = direct
@@ -698,14 +699,32 @@ def infeasibility_reasons(data: ProblemData) -> list[str]:
     return reasons
 
 
-def _earliest_direct(tab: Tables, fl: Fleet, i: int) -> tuple[float, list[float], float] | None:
-    """Over the vehicles, the earliest worst-case direct service of ``i``: (arrival, leave layers, lateness).
+def _distinct_starts(fl: Fleet) -> list[int]:
+    """The vehicles whose starts differ: every vehicle away, one per first departure from the depot.
+
+    Vehicles leaving the depot at the same time reach every customer alike, so the screening
+    tries one of them (a fleet of identical vehicles is then one start, not ``K``).
+    """
+    seen: set[float] = set()
+    vehicles: list[int] = []
+    for v in range(len(fl.start_time)):
+        if fl.origin(v, 0) is None:
+            departure = float(fl.first_departure(v))
+            if departure in seen:
+                continue
+            seen.add(departure)
+        vehicles.append(v)
+    return vehicles
+
+
+def _earliest_direct(tab: Tables, fl: Fleet, starts: list[int], i: int) -> tuple[float, list[float], float] | None:
+    """Over the vehicles ``starts``, the earliest worst-case direct service of ``i``: (arrival, leave layers, lateness).
 
     From the depot at a vehicle's first departure, or from its free start when the parcel
     for ``i`` is on board; the least lateness wins. ``None`` when no vehicle bounds it simply.
     """
     best: tuple[float, list[float], float] | None = None
-    for v in range(len(fl.start_time)):
+    for v in starts:
         origin = fl.origin(v, 0)
         if origin is not None and fl.onboard[i] != v:
             continue  # away with other parcels on board: it reaches i only after a reload, later
