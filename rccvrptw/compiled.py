@@ -11,8 +11,12 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Iterable
+from typing import Any
 
-__all__ = ["announce_compile", "is_cached"]
+from numba import types
+from numba.core.registry import CPUDispatcher
+
+__all__ = ["announce_compile", "is_cached", "njit"]
 
 log = logging.getLogger(__name__)
 
@@ -36,3 +40,31 @@ def announce_compile(
         return False
     (announce or log.warning)(f"compiling {what} (first run only; this takes about {seconds})")
     return True
+
+
+class _Kernel(CPUDispatcher):  # type: ignore[misc]
+    """A numba dispatcher that compiles one specialisation per argument type, never per constant.
+
+    numba types a constant argument of a call between compiled functions as a literal
+    (``Literal[int](0)``) and compiles the callee once per distinct constant: a kernel called
+    with ``0``, ``1`` and ``2`` at different call sites is compiled three times, and so is
+    everything its body inlines. Calls from compiled code here are typed on the plain types
+    (``int64``), as calls from Python always are.
+    """
+
+    def get_call_template(self, args, kws):  # type: ignore[no-untyped-def]
+        args = tuple(types.unliteral(a) for a in args)
+        kws = {k: types.unliteral(v) for k, v in kws.items()}
+        return super().get_call_template(args, kws)
+
+
+def njit(function: Any = None, *, cache: bool = False, **options: Any) -> Any:
+    """``numba.njit`` (used as ``@njit`` or ``@njit(cache=True, ...)``) with :class:`_Kernel` dispatchers."""
+
+    def wrap(py_func: Any) -> Any:
+        kernel = _Kernel(py_func=py_func, locals={}, targetoptions={**options, "nopython": True, "boundscheck": None})
+        if cache:
+            kernel.enable_caching()
+        return kernel
+
+    return wrap if function is None else wrap(function)

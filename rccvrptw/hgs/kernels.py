@@ -45,9 +45,10 @@ single-wave variants neither run nor compile them.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import overload
 
+from rccvrptw.compiled import njit
 from rccvrptw.hgs.instance import TOUR_FIELDS
 from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
 from rccvrptw.schedule_jit import advance, advance_from, depart, return_lateness
