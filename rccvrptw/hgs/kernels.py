@@ -625,7 +625,7 @@ def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
 # ---------------------------------------------------------------------- moves
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _try_two(inst, st, ws, pen, ru, iu, insu, nu, ju, rv, iv, insv, nv, jv):  # type: ignore[no-untyped-def]
     """Evaluate a two-route rewrite and apply it when it improves the penalised cost."""
     cnt = ws.counters
