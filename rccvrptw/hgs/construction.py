@@ -12,8 +12,8 @@ first solution does.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from rccvrptw.compiled import njit
 from rccvrptw.schedule_jit import TOLERANCE, advance, depart, return_lateness
 
 __all__ = ["nearest_feasible_routes"]
