@@ -395,7 +395,7 @@ def _route_cost(inst, st, r, pen):  # type: ignore[no-untyped-def]
     return _penalised(obj, st.warp[r, L] + st.return_warp[r], st.load[r, L], inst.capacity[r], pen)
 
 
-@njit(cache=True, forceinline=False)
+@njit(cache=True)
 def _eval_mod(inst, st, r, i, ins, nins, j, buf, pen):  # type: ignore[no-untyped-def]
     """Penalised cost of route ``r`` rewritten as ``r[1..i] + ins[:nins] + r[j..L]``."""
     if inst.tours is not None:
@@ -545,7 +545,7 @@ def _eval_mod_weighted_call_impl(inst, st, r, i, ins, nins, j, buf, pen):  # typ
     return lambda inst, st, r, i, ins, nins, j, buf, pen: _eval_mod_weighted(inst, st, r, i, ins, nins, j, buf, pen)
 
 
-@njit(cache=True, forceinline=False)
+@njit(cache=True)
 def _apply_mod(inst, st, ws, r, i, ins, nins, j):  # type: ignore[no-untyped-def]
     """Rewrite route ``r`` as ``r[1..i] + ins[:nins] + r[j..L]`` and refresh its prefix data."""
     tmp = ws.scratch
@@ -625,7 +625,7 @@ def state_totals(inst, st, pen):  # type: ignore[no-untyped-def]
 # ---------------------------------------------------------------------- moves
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, inline="always")
 def _try_two(inst, st, ws, pen, ru, iu, insu, nu, ju, rv, iv, insv, nv, jv):  # type: ignore[no-untyped-def]
     """Evaluate a two-route rewrite and apply it when it improves the penalised cost."""
     cnt = ws.counters
