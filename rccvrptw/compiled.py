@@ -1,4 +1,7 @@
-"""Compiled (numba) kernels: whether they are cached on disk, and telling the user when they are not.
+"""Compiled (numba) kernels: how they are compiled, whether they are cached, and telling the user when they are not.
+
+:func:`njit` is the decorator of the kernels: numba's, compiling a kernel once per argument
+type rather than once per constant it is called with (see :class:`_Kernel`).
 
 numba compiles a kernel on its first call and stores the machine code next to the source
 (``cache=True``), so only the first run after an install (or an edit) pays for compiling.
