@@ -47,9 +47,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import overload
 
+from rccvrptw.compiled import njit
 from rccvrptw.hgs.instance import TOUR_FIELDS
 from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
 from rccvrptw.schedule_jit import advance, advance_from, depart, return_lateness
