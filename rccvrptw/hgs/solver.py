@@ -123,7 +123,7 @@ def compile_kernels(
         return 0.0
     dispatchers: tuple[object, ...] = (kernels.local_search, kernels.split, nearest_feasible_routes)
     if tours:  # as for the weighted twins, the tour kernels' cache says whether the variant is compiled
-        dispatchers = (kernels.local_search, kernels.split_tours, kernels._eval_mod_tours, kernels._update_route_tours)
+        dispatchers = (kernels.local_search, kernels.split_tours, kernels._update_route_tours)
     elif weighted:  # the twins exist only in the weighted variant: their cache says whether it is compiled
         dispatchers += (kernels._eval_mod_weighted, kernels._update_route_weighted, kernels._split_from_weighted)
     what = (
@@ -133,7 +133,7 @@ def compile_kernels(
         if weighted
         else "the search kernels"
     )
-    announce_compile(dispatchers, what, "five minutes" if tours else "a minute", announce)
+    announce_compile(dispatchers, what, "three minutes" if tours else "a minute", announce)
     t0 = time.perf_counter()
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]])
     tiny = ProblemData.from_coordinates(
@@ -155,7 +155,10 @@ def compile_kernels(
 
 
 def _exercise(inst: SearchInstance, cost: CostEvaluator) -> None:
-    """Call every kernel once (with the argument types of a real run)."""
+    """Call every kernel a run calls once (with the argument types of a real run).
+
+    ``eval_move`` and ``route_penalised_cost`` serve the tests only, and compile on their first call.
+    """
     st, ws = route_state(inst), workspace(inst)
     tour = np.arange(1, inst.num_customers + 1, dtype=np.int64)
     rlen = np.zeros(inst.num_slots, dtype=np.int64)
@@ -164,15 +167,11 @@ def _exercise(inst: SearchInstance, cost: CostEvaluator) -> None:
         kernels.split_tours(inst, tour, cost, 1.5, routes, rlen)
         kernels.plan_totals(inst, routes, rlen, cost)
         kernels.local_search(inst, st, ws, routes, rlen, tour.copy(), cost, 8, -1)
-        kernels.route_penalised_cost(inst, routes[: rlen[0]].copy(), 0, cost)
-        kernels.eval_move(inst, st, 0, 0, tour[:1].copy(), 1, cost)
         return
     kernels.split(inst, tour, cost, 1.5, rlen)
     kernels.plan_totals(inst, tour, rlen, cost)
     kernels.local_search(inst, st, ws, tour, rlen, tour.copy(), cost, 8, -1)
     kernels.ox_crossover(tour, tour[::-1].copy(), 1, 2, np.zeros_like(tour))
-    kernels.route_penalised_cost(inst, tour, 0, cost)
-    kernels.eval_move(inst, st, 0, 0, tour[:1].copy(), 1, cost)
     nearest_feasible_routes(inst, np.zeros(inst.num_customers + 1), tour, rlen)
 
 
