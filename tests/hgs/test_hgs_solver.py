@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import time
 
 import numpy as np
@@ -13,15 +14,24 @@ from rccvrptw import InputError, ProblemData, evaluate, solve
 from rccvrptw.enumeration import solve_enumerate
 from rccvrptw.hgs import (
     METHOD,
+    GeneticAlgorithm,
     HgsInfo,
     HgsParams,
+    LocalSearch,
     MaxIterations,
     NoImprovement,
+    PenaltyManager,
+    PenaltyParams,
+    Population,
     SolveParams,
+    Split,
     Statistics,
     compile_kernels,
+    kernels,
+    search_instance,
     solve_hgs,
 )
+from rccvrptw.hgs.instance import route_state, workspace
 from rccvrptw.methods import Context
 from tests.strategies import tiny_instances
 
@@ -214,3 +224,81 @@ def test_no_criterion_uses_the_default_stop(line3: ProblemData) -> None:
     res = solve_hgs(line3, min_pop_size=2, generation_size=2, initial_size_factor=1)
     assert res.status == "feasible"
     assert res.info.iterations >= DEFAULT_NO_IMPROVEMENT
+
+
+def test_scale_options_are_checked() -> None:
+    """SWAP*'s partner count and the initial population's time share are validated."""
+    for bad in (0, 1.5, True):
+        with pytest.raises(InputError, match="swap_star_routes"):
+            SolveParams.from_kwargs(swap_star_routes=bad)
+    for bad in (0.0, 1.5, -0.1):
+        with pytest.raises(InputError, match="initial_time_share"):
+            SolveParams.from_kwargs(initial_time_share=bad)
+
+
+def _random_start(data: ProblemData, seed: int = 0):  # type: ignore[no-untyped-def]
+    inst = search_instance(data)
+    cost = PenaltyManager.for_instance(inst, PenaltyParams()).cost_evaluator()
+    rng = np.random.default_rng(seed)
+    start = Split(inst, 1.5)(rng.permutation(np.arange(1, data.num_customers + 1, dtype=np.int64)), cost)
+    return inst, cost, rng, start
+
+
+def test_local_search_budget_bounds_its_work() -> None:
+    """A local search stops within one customer's moves of its budget, and past its deadline does nothing."""
+    data = _medium(60, seed=3)
+    inst, cost, rng, start = _random_start(data)
+    free = LocalSearch(inst, rng)
+    free(start, cost)
+    assert free.move_evaluations > 2000  # so the budget below binds
+    st, ws = route_state(inst), workspace(inst)
+    tour, rlen = start.tour.copy(), start.rlen.copy()
+    order = rng.permutation(np.arange(1, data.num_customers + 1, dtype=np.int64))
+    kernels.local_search(inst, st, ws, tour, rlen, order, cost, 8, 2000)
+    one_customer = inst.neighbours.shape[1] * 40 + inst.num_slots
+    assert 2000 <= ws.counters[1] <= 2000 + one_customer
+    assert sorted(tour.tolist()) == list(range(1, data.num_customers + 1))
+    late = LocalSearch(inst, rng, deadline=time.perf_counter() - 1.0)
+    out = late(start, cost)
+    assert late.move_evaluations == 0
+    assert np.array_equal(out.tour, start.tour) and np.array_equal(out.rlen, start.rlen)
+
+
+def test_improvements_trace_the_best_plan() -> None:
+    """HgsInfo.improvements: times rising, objectives falling, ending at the result's objective."""
+    data = _medium(40, seed=1)
+    res = solve_hgs(data, max_iterations=60, seed=0)
+    trace = res.info.improvements
+    assert trace and res.status == "feasible"
+    times = [t for t, _ in trace]
+    values = [v for _, v in trace]
+    assert times == sorted(times) and all(b < a for a, b in itertools.pairwise(values))
+    assert values[-1] == pytest.approx(res.objective, rel=1e-9)
+    assert res.info.time_to_feasible_s == times[0]
+    assert res.info.time_to_best_s == times[-1]
+
+
+class _SlowSearch:
+    """A search method that takes 20 ms and changes nothing (counts its calls)."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def __call__(self, individual, cost_evaluator):  # type: ignore[no-untyped-def]
+        self.calls += 1
+        time.sleep(0.02)
+        return individual
+
+
+def test_initial_population_keeps_to_its_time_share() -> None:
+    """Under a deadline the initial population stops at its share of the time, after two plans at least."""
+    data = _medium(30, seed=2)
+    inst = search_instance(data)
+    params = SolveParams.from_kwargs(initial_time_share=0.1)
+    search = _SlowSearch()
+    rng = np.random.default_rng(0)
+    manager = PenaltyManager.for_instance(inst, params.penalty)
+    ga = GeneticAlgorithm(inst, params, rng, Population(params.population), manager, search)
+    ga.run(MaxIterations(0), deadline=time.perf_counter() + 1.0)
+    planned = params.population.initial_size_factor * params.population.min_pop_size
+    assert 2 <= search.calls < planned  # 100 planned at 20 ms would take 2 s
