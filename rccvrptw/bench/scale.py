@@ -27,26 +27,23 @@ window regimes of one ``(n, layout, seed)`` share their customers.
 
 The study (:func:`scale_study`) has two kinds of cases. **HGS**, per instance and HGS seed: one
 run with the largest checkpoint as its time limit and the default parameters, recording the
-best feasible objective at every checkpoint (the ``callback`` sees every iteration; the clock
-is the wall time since :func:`rccvrptw.solve` was called, kernels already loaded), the time to
-the first feasible plan and to the first offspring, iterations per second, the compile (cache
+best feasible objective at every checkpoint (from the run's anytime profile,
+``Result.info.improvements``, on the search clock of the time limit), the time to the first
+feasible plan, how far the run overran its time limit, iterations per second, the compile (cache
 load) time, the peak memory, and the mean time of ``ls_runs`` local searches, each from
-:class:`~rccvrptw.hgs.Split` of a random giant tour. **OR-Tools**, per instance and checkpoint:
-:func:`~rccvrptw.bench.hgs.solve_ortools` with that time limit (the optional ``bench`` extra;
-without it there are no OR-Tools rows, and the summary says so). Each solver run happens in a
-fresh process, so ``peak_rss_mb`` is that run's own peak (``ru_maxrss``); inside a daemonic
-worker (a Dask worker) that cannot start one, the run stays in the worker and the figure is the
-worker's peak so far.
+:class:`~rccvrptw.hgs.Split` of a random giant tour, by the runner's local search.
+**OR-Tools**, per instance and checkpoint: :func:`~rccvrptw.bench.hgs.solve_ortools` with that
+time limit (the optional ``bench`` extra; without it there are no OR-Tools rows, and the summary
+says so). Each solver run happens in a fresh process, so ``peak_rss_mb`` is that run's own peak
+(``ru_maxrss``); inside a daemonic worker (a Dask worker) that cannot start one, the run stays
+in the worker and the figure is the worker's peak so far.
 
-HGS reports progress once per offspring, so a plan found while the initial population is being
-built is seen at the first offspring: ``time_to_feasible_s`` is the wall time of the first
-iteration record holding a feasible plan (an upper bound), ``first_iteration_s`` that of the
-first record. A run that ends without a plan is ``no_solution`` at every checkpoint. Otherwise a
-checkpoint before the first record has status ``not_reported`` (whether the search had a plan
-then is unknown), except the last one when the run ended within 5 % of it:
-that one takes the run's final, verified plan. A run that ended later than that, with nothing
-reported by its last checkpoint, gets status ``late`` there (the objective is its final plan's;
-the tables do not count it as in time).
+HGS records every improvement of its best feasible plan, from the initial population on, so
+the objective at a checkpoint ``c`` is that of the last improvement at or before ``c`` seconds
+of search (status ``feasible``), and a checkpoint before the first feasible plan is
+``no_solution`` (there was no plan then). An improvement after the time limit counts at no
+checkpoint. ``overrun_pct`` is ``100 · (runtime_s − limit) / limit``; the summary flags runs
+that ended more than :data:`TIME_TOLERANCE` late.
 """
 
 from __future__ import annotations
@@ -56,7 +53,6 @@ import itertools
 import math
 import multiprocessing
 import resource
-import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, TypeVar
@@ -72,9 +68,7 @@ from rccvrptw.problem import ProblemData
 
 __all__ = [
     "CHECKPOINTS",
-    "LATE",
     "LAYOUTS",
-    "NOT_REPORTED",
     "SCALE_COLUMNS",
     "SCALE_KEY",
     "SCALE_SOLVERS",
@@ -122,12 +116,11 @@ SCALE_COLUMNS = (
     "time_limit",
     "status",
     "objective",
-    "iterations",
     "runtime_s",
+    "overrun_pct",
     "run_iterations",
     "iterations_per_s",
     "time_to_feasible_s",
-    "first_iteration_s",
     "ls_time_s",
     "ls_runs",
     "compile_s",
@@ -135,15 +128,8 @@ SCALE_COLUMNS = (
 )
 SCALE_KEY = ("instance", "solver", "seed", "time_limit")
 
-#: Status of an HGS checkpoint before the first iteration record (the initial population was still
-#: being built, and the search reports nothing then): whether it had a plan is unknown.
-NOT_REPORTED = "not_reported"
-
-#: Status of the last HGS checkpoint when nothing was reported by then and the run's plan came
-#: more than :data:`TIME_TOLERANCE` after it (its objective is that plan's; not counted as in time).
-LATE = "late"
-
-#: A run's last checkpoint takes its final (verified) plan when it stopped within this share of it.
+#: Share of its time limit by which an HGS run may overrun it (issue 10: within 5 %); the summary
+#: flags runs that ended later.
 TIME_TOLERANCE = 0.05
 
 _T = TypeVar("_T")
@@ -315,15 +301,20 @@ def _in_fresh_process(run: Callable[..., _T], *args: Any) -> _T:
 
 
 def _local_search_time(data: ProblemData, runs: int, seed: int) -> float:
-    """Mean seconds of one local search from :class:`~rccvrptw.hgs.Split` of a random giant tour."""
+    """Mean seconds of one local search from :class:`~rccvrptw.hgs.Split` of a random giant tour.
+
+    The search is built as :func:`rccvrptw.hgs.solver.run` builds it, from the default
+    parameters, but without a deadline: each search runs to its local optimum.
+    """
     from rccvrptw.hgs import LocalSearch, PenaltyManager, SolveParams, Split, search_instance
 
     params = SolveParams()
-    inst = search_instance(data, params.neighbourhood)
+    hood = params.neighbourhood
+    inst = search_instance(data, hood)
     cost = PenaltyManager.for_instance(inst, params.penalty).cost_evaluator()
     rng = np.random.default_rng(seed)
     split = Split(inst, params.search.split_load_factor)
-    search = LocalSearch(inst, rng, params.neighbourhood.swap_star)
+    search = LocalSearch(inst, rng, hood.swap_star, partners=hood.swap_star_routes)  # as the runner builds it
     n = data.num_customers
     for _ in range(runs):
         search(split(rng.permutation(np.arange(1, n + 1, dtype=np.int64)), cost), cost)
@@ -333,27 +324,22 @@ def _local_search_time(data: ProblemData, runs: int, seed: int) -> float:
 def _hgs_run(
     n: int, layout: str, windows: str, instance_seed: int, seed: int, time_limit: float, ls_runs: int
 ) -> dict[str, Any]:
-    """One HGS run: its iteration trace ``(wall s, best objective)``, result and measurements."""
-    from rccvrptw.hgs import IterationRecord, compile_kernels
+    """One HGS run: its improvements ``(seconds of search, objective)``, result and measurements."""
+    from rccvrptw.hgs import HgsInfo, compile_kernels
     from rccvrptw.solve import solve
 
     data = scale_instance(n, layout=layout, windows=windows, seed=instance_seed)
     compile_s = compile_kernels()
-    trace: list[tuple[float, float]] = []
-    t0 = time.perf_counter()
-
-    def record(rec: IterationRecord) -> None:
-        trace.append((time.perf_counter() - t0, rec.best_cost))
-
-    res = solve(data, "hgs", time_limit=time_limit, seed=seed, callback=record)
-    wall = time.perf_counter() - t0
+    res = solve(data, "hgs", time_limit=time_limit, seed=seed)
     peak = _peak_rss_mb()
-    iterations = res.info.iterations if res.info is not None else len(trace)
+    info = res.info
+    assert isinstance(info, HgsInfo)
+    iterations = info.iterations
     return {
-        "trace": trace,
-        "objective": res.objective if res.status == "feasible" else None,
-        "wall_s": wall,
+        "improvements": tuple(info.improvements),
+        "time_to_feasible_s": info.time_to_feasible_s,
         "runtime_s": res.runtime_s,
+        "overrun_pct": 100.0 * (res.runtime_s - time_limit) / time_limit,
         "run_iterations": iterations,
         "iterations_per_s": iterations / res.runtime_s if res.runtime_s > 0 else math.nan,
         "compile_s": compile_s,
@@ -464,34 +450,14 @@ def scale_sweep(
     return out
 
 
-def _best_until(trace: Sequence[tuple[float, float]], until: float) -> tuple[float | None, int]:
-    """Best feasible objective reported by ``until`` seconds (``None``: none yet) and iterations by then."""
+def _best_until(improvements: Sequence[tuple[float, float]], until: float) -> float | None:
+    """Objective of the last improvement at or before ``until`` seconds of search (``None``: no plan yet)."""
     best: float | None = None
-    count = 0
-    for t, cost in trace:
+    for t, objective in improvements:
         if t > until:
             break
-        count += 1
-        if math.isfinite(cost):
-            best = cost
-    return best, count
-
-
-def _checkpoint_status(
-    objective: float | None, iterations: int, run: dict[str, Any], checkpoint: float, last: bool
-) -> tuple[str, float | None]:
-    """Status and objective of one checkpoint from what was reported by then (and, at the last, the run's end)."""
-    in_time = run["wall_s"] <= checkpoint * (1 + TIME_TOLERANCE)
-    if run["objective"] is None:
-        return "no_solution", None  # none at the end, so none at any checkpoint
-    if last:
-        if in_time:
-            return "feasible", run["objective"]  # the verified plan, also without an offspring by then
-        if objective is None:
-            return LATE, run["objective"]  # the run's plan, but after its time limit
-    if objective is not None:
-        return "feasible", objective
-    return (NOT_REPORTED if iterations == 0 else "no_solution"), None
+        best = objective
+    return best
 
 
 def hgs_scale_case(
@@ -507,14 +473,13 @@ def hgs_scale_case(
     if len(done) == len(checkpoints):
         return []
     run = _in_fresh_process(_hgs_run, *spec, seed, checkpoints[-1], ls_runs)
-    trace = run["trace"]
-    feasible_at = [t for t, cost in trace if math.isfinite(cost)]
+    feasible_s = run["time_to_feasible_s"]
     common = {
         "runtime_s": run["runtime_s"],
+        "overrun_pct": run["overrun_pct"],
         "run_iterations": run["run_iterations"],
         "iterations_per_s": run["iterations_per_s"],
-        "time_to_feasible_s": feasible_at[0] if feasible_at else None,
-        "first_iteration_s": trace[0][0] if trace else None,
+        "time_to_feasible_s": feasible_s if math.isfinite(feasible_s) else None,
         "ls_time_s": run["ls_time_s"],
         "ls_runs": run["ls_runs"],
         "compile_s": run["compile_s"],
@@ -524,17 +489,15 @@ def hgs_scale_case(
     for index, c in enumerate(checkpoints):
         if index in done:
             continue
-        objective, iterations = _best_until(trace, c)
-        status, objective = _checkpoint_status(objective, iterations, run, c, index == len(checkpoints) - 1)
+        objective = _best_until(run["improvements"], c)
         rows.append(
             {
                 **base,
                 "solver": "hgs",
                 "seed": seed,
                 "time_limit": c,
-                "status": status,
+                "status": "no_solution" if objective is None else "feasible",
                 "objective": objective,
-                "iterations": iterations,
                 **common,
             }
         )
@@ -610,11 +573,11 @@ _NUMERIC = (
     "objective",
     "iterations_per_s",
     "time_to_feasible_s",
-    "first_iteration_s",
     "ls_time_s",
     "compile_s",
     "peak_rss_mb",
     "runtime_s",
+    "overrun_pct",
 )
 
 
@@ -622,25 +585,23 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     """Per instance and checkpoint: HGS (mean and worst over seeds) against OR-Tools.
 
     Columns ``n, layout, windows, hgs, hgs_worst, hgs_feasible`` (seeds with a plan by then),
-    ``hgs_reported`` (seeds that had reported by then, see :data:`NOT_REPORTED`), ``seeds,
-    ortools, rel_diff`` (``(hgs − ortools) / ortools``, on the mean) and ``hgs_better`` (every
-    seed has a plan and the worst is below OR-Tools', or OR-Tools has none; empty without an
-    OR-Tools row or when some seed had not reported).
+    ``seeds, ortools, rel_diff`` (``(hgs − ortools) / ortools``, on the mean) and ``hgs_better``
+    (every seed has a plan and the worst is below OR-Tools', or OR-Tools has none; empty without
+    an OR-Tools row or an HGS row).
     """
     frame = as_frame(rows, numeric=_NUMERIC)
     index = ["instance", "time_limit"]
     hgs = frame[frame["solver"] == "hgs"].copy()
-    hgs["objective"] = hgs["objective"].where(hgs["status"] == "feasible")  # a late plan is not in time
+    hgs["objective"] = hgs["objective"].where(hgs["status"] == "feasible")
     table = frame.groupby(index).agg(n=("n", "first"), layout=("layout", "first"), windows=("windows", "first"))
     runs = hgs.groupby(index).agg(
         hgs=("objective", "mean"),
         hgs_worst=("objective", "max"),
         hgs_feasible=("objective", "count"),
-        hgs_reported=("status", lambda s: int((s != NOT_REPORTED).sum())),
         seeds=("objective", "size"),
     )
     table = table.join(runs)
-    for column in ("hgs_feasible", "hgs_reported", "seeds"):
+    for column in ("hgs_feasible", "seeds"):
         table[column] = pd.to_numeric(table[column], errors="coerce").fillna(0).astype(int)
     ort = frame[frame["solver"] == "ortools"].groupby(index)["objective"].min()
     has_ortools = frame[frame["solver"] == "ortools"].groupby(index).size()
@@ -648,11 +609,7 @@ def scale_table(rows: pd.DataFrame | Iterable[dict[str, Any]]) -> pd.DataFrame:
     table["rel_diff"] = (table["hgs"] - table["ortools"]) / table["ortools"].where(table["ortools"] != 0)
     all_feasible = table["hgs_feasible"] == table["seeds"]
     better = all_feasible & (table["ortools"].isna() | (table["hgs_worst"] < table["ortools"]))
-    known = (
-        (has_ortools.reindex(table.index).fillna(0) > 0)
-        & (table["seeds"] > 0)
-        & (table["hgs_reported"] == table["seeds"])
-    )
+    known = (has_ortools.reindex(table.index).fillna(0) > 0) & (table["seeds"] > 0)
     table["hgs_better"] = better.where(known)
     return table.sort_values(["n", "layout", "windows", "instance", "time_limit"])
 
@@ -706,25 +663,14 @@ def summarize_scale(
     if frame.empty or "solver" not in frame:
         return "no rows"
     lines = ["instance                              t_s          hgs    hgs_worst      ortools   rel_diff  better"]
-    unknown = "?"  # some seed had not reported by then
     table = scale_table(frame)
     for r in records(table):
         better = r["hgs_better"]
-        if better is None or (isinstance(better, float) and math.isnan(better)):
-            flag = unknown if r["hgs_reported"] < r["seeds"] else "-"
-        else:
-            flag = str(bool(better))
+        known = not (better is None or (isinstance(better, float) and math.isnan(better)))
+        flag = str(bool(better)) if known else "-"
         lines.append(
             f"{r['instance']:36} {r['time_limit']:5g} {_fmt(r['hgs'], '12.1f')} {_fmt(r['hgs_worst'], '12.1f')} "
             f"{_fmt(r['ortools'], '12.1f')} {_fmt(r['rel_diff'], '+10.4%')}  {flag}"
-        )
-    if (table["hgs_reported"] < table["seeds"]).any():
-        lines.append(f"{unknown}: some HGS seed had not reported by then (still building its initial population)")
-    late = int((frame["status"] == LATE).sum())
-    if late:
-        lines.append(
-            f"late: {late} HGS run(s) had reported nothing by their time limit and ended more than "
-            f"{TIME_TOLERANCE:.0%} after it (their plans are not counted)"
         )
     if not (frame["solver"] == "ortools").any():
         lines.append(f"OR-Tools: no rows{f' ({ortools_note})' if ortools_note else ''}; its columns are empty")
@@ -739,15 +685,24 @@ def summarize_scale(
         return "\n".join(lines)
     lines.append("")
     lines.append(
-        "instance                             runs  ls_time_s  iterations/s  t_feasible_s  t_first_iter_s  "
+        "instance                             runs  ls_time_s  iterations/s  t_feasible_s  overrun_pct  "
         "compile_s  peak_rss_mb"
     )
     for name, group in runs.sort_values(["n", "layout", "windows", "instance"]).groupby("instance", sort=False):
         lines.append(
             f"{name!s:36} {len(group):4d} {_fmt(group['ls_time_s'].mean(), '10.3f')} "
             f"{_fmt(group['iterations_per_s'].mean(), '13.2f')} {_fmt(group['time_to_feasible_s'].max(), '13.2f')} "
-            f"{_fmt(group['first_iteration_s'].max(), '15.2f')} {_fmt(group['compile_s'].max(), '10.2f')} "
+            f"{_fmt(group['overrun_pct'].max(), '+12.1f')} {_fmt(group['compile_s'].max(), '10.2f')} "
             f"{_fmt(group['peak_rss_mb'].max(), '12.0f')}"
+        )
+    late = runs[runs["overrun_pct"] > 100 * TIME_TOLERANCE]
+    if late.empty:
+        lines.append(f"every HGS run ended within {TIME_TOLERANCE:.0%} of its time limit")
+    else:
+        worst = late.sort_values("overrun_pct").iloc[-1]
+        lines.append(
+            f"LATE: {len(late)} of {len(runs)} HGS run(s) ended more than {TIME_TOLERANCE:.0%} after their time "
+            f"limit (worst {worst['instance']} seed={int(float(worst['seed']))}: {float(worst['overrun_pct']):+.1f} %)"
         )
     growth = ls_growth(frame, small=small, large=large)
     ratio = f"ratio_{large}_{small}"

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from rccvrptw import InputError, evaluate, solve
@@ -146,31 +145,49 @@ def test_sweep_cases_and_keys() -> None:
     assert len(bench.scale_sweep(sizes=[20, 20], layouts=["random"], windows=["tight"], ortools=False)) == 1
 
 
-def test_best_until_reads_the_trace() -> None:
-    trace = [(0.5, math.nan), (1.0, 30.0), (2.5, 20.0), (4.0, 10.0)]
-    assert bench._best_until(trace, 0.4) == (None, 0)
-    assert bench._best_until(trace, 0.7) == (None, 1)
-    assert bench._best_until(trace, 3.0) == (20.0, 3)
+def test_best_until_reads_the_improvements() -> None:
+    """A checkpoint takes the last improvement at or before it; none before the first feasible plan."""
+    improvements = [(1.0, 30.0), (2.5, 20.0), (4.0, 10.0)]
+    assert bench._best_until(improvements, 0.4) is None
+    assert bench._best_until(improvements, 1.0) == 30.0
+    assert bench._best_until(improvements, 3.0) == 20.0
+    assert bench._best_until(improvements, 9.0) == 10.0
+    assert bench._best_until((), 9.0) is None
 
 
-@pytest.mark.parametrize(
-    "reported, iterations, wall, last, expected",
-    [
-        (20.0, 3, 5.0, False, ("feasible", 20.0)),
-        (None, 0, 5.0, False, (bench.NOT_REPORTED, None)),
-        (None, 2, 5.0, False, ("no_solution", None)),
-        (20.0, 3, 10.2, True, ("feasible", 19.0)),  # in time: the run's verified plan
-        (None, 0, 10.2, True, ("feasible", 19.0)),
-        (None, 0, 14.0, True, (bench.LATE, 19.0)),  # plan only after the time limit
-        (20.0, 3, 14.0, True, ("feasible", 20.0)),  # what was reported by then
-    ],
-)
-def test_checkpoint_status(reported, iterations, wall, last, expected) -> None:
-    run = {"wall_s": wall, "objective": 19.0}
-    assert bench._checkpoint_status(reported, iterations, run, 10.0, last) == expected
-    if reported is None:  # a run that ends without a plan had none at any checkpoint
-        ended_empty = {"wall_s": wall, "objective": None}
-        assert bench._checkpoint_status(None, iterations, ended_empty, 10.0, last) == ("no_solution", None)
+def test_hgs_case_rows_from_the_improvements(monkeypatch) -> None:
+    """Each checkpoint's row: the objective reached by then, no_solution before; the overrun repeats."""
+    run = {
+        "improvements": ((3.0, 50.0), (12.0, 40.0), (31.0, 35.0)),
+        "time_to_feasible_s": 3.0,
+        "runtime_s": 31.2,
+        "overrun_pct": 4.0,
+        "run_iterations": 7,
+        "iterations_per_s": 0.2,
+        "compile_s": 0.5,
+        "peak_rss_mb": 200.0,
+        "ls_time_s": 0.1,
+        "ls_runs": 1,
+    }
+    monkeypatch.setattr(bench, "_in_fresh_process", lambda *args: run)
+    base = {"instance": "X", "n": 10, "layout": "random", "windows": "tight", "vehicles": 2, "capacity": 100.0}
+    rows = bench.hgs_scale_case(base, (10, "random", "tight", 0), 0, (2.0, 10.0, 30.0), 1)
+    assert [(r["status"], r["objective"]) for r in rows] == [
+        ("no_solution", None),
+        ("feasible", 50.0),
+        ("feasible", 40.0),  # 35 came after the time limit
+    ]
+    assert all(r["overrun_pct"] == 4.0 and r["time_to_feasible_s"] == 3.0 for r in rows)
+    assert set(rows[0]) <= set(bench.SCALE_COLUMNS)
+    assert [
+        r["time_limit"]
+        for r in bench.hgs_scale_case(base, (10, "random", "tight", 0), 0, (2.0, 10.0, 30.0), 1, done=frozenset({0}))
+    ] == [10.0, 30.0]
+    empty = dict(run, improvements=(), time_to_feasible_s=math.nan)
+    monkeypatch.setattr(bench, "_in_fresh_process", lambda *args: empty)
+    rows = bench.hgs_scale_case(base, (10, "random", "tight", 0), 0, (2.0, 30.0), 1)
+    assert [r["status"] for r in rows] == ["no_solution", "no_solution"]
+    assert rows[0]["time_to_feasible_s"] is None
 
 
 def _row(instance: str, n: int, solver: str, seed: object, t: float, objective: object, **extra: object) -> dict:
@@ -190,11 +207,11 @@ def _row(instance: str, n: int, solver: str, seed: object, t: float, objective: 
 
 
 def test_table_compares_every_seed_with_ortools() -> None:
-    """HGS is better only when every seed has reported a plan below OR-Tools'; growth ratio of LS time."""
-    run = dict(ls_time_s=0.1, iterations_per_s=50.0, time_to_feasible_s=0.2, first_iteration_s=0.2, peak_rss_mb=200)
+    """HGS is better only when every seed has a plan below OR-Tools'; growth ratio of LS time; overruns."""
+    run = dict(ls_time_s=0.1, iterations_per_s=50.0, time_to_feasible_s=0.2, overrun_pct=1.0, peak_rss_mb=200)
     big = dict(run, ls_time_s=1.5)
     rows = [
-        _row("A", 100, "hgs", 0, 10.0, None, status=bench.NOT_REPORTED, **run),
+        _row("A", 100, "hgs", 0, 10.0, None, **run),
         _row("A", 100, "hgs", 0, 30.0, 95.0, **run),
         _row("A", 100, "hgs", 1, 10.0, 99.0, **run),
         _row("A", 100, "hgs", 1, 30.0, 99.0, **run),
@@ -204,23 +221,26 @@ def test_table_compares_every_seed_with_ortools() -> None:
         _row("B", 1000, "hgs", 0, 30.0, 480.0, **big),
         _row("B", 1000, "ortools", None, 10.0, None),
         _row("B", 1000, "ortools", None, 30.0, 470.0),
-        _row("C", 1000, "hgs", 0, 10.0, 400.0, status=bench.LATE, **big),
+        _row("C", 1000, "hgs", 0, 10.0, 400.0, **dict(big, overrun_pct=7.5)),
         _row("C", 1000, "ortools", None, 10.0, 450.0),
     ]
     table = bench.scale_table(rows)
-    assert pd.isna(table.loc[("A", 10.0), "hgs_better"])  # seed 0 had not reported
+    assert table.loc[("A", 10.0), "hgs_better"] == False  # noqa: E712  (seed 0 had no plan yet)
+    assert table.loc[("A", 10.0), "hgs_feasible"] == 1 and table.loc[("A", 10.0), "hgs"] == 99.0
     assert table.loc[("A", 30.0), "hgs_better"] == False  # noqa: E712  (seed 1: 99 > 98)
     assert table.loc[("A", 30.0), "hgs"] == pytest.approx(97.0)
     assert table.loc[("B", 10.0), "hgs_better"] == True  # noqa: E712  (OR-Tools has none)
     assert table.loc[("B", 30.0), "rel_diff"] == pytest.approx(10 / 470)
-    assert table.loc[("C", 10.0), "hgs_better"] == False  # noqa: E712  (its plan came late)
-    assert pd.isna(table.loc[("C", 10.0), "hgs"])
+    assert table.loc[("C", 10.0), "hgs_better"] == True  # noqa: E712
     growth = bench.ls_growth(rows)
     assert growth.loc[("random", "tight"), "ratio_1000_100"] == pytest.approx(15.0)
     text = bench.summarize_scale(rows)
-    assert "15.0x" in text and "at 1 of 4 instance x checkpoint pairs" in text and "not reported" in text
+    assert "15.0x" in text and "at 2 of 5 instance x checkpoint pairs" in text
+    assert "LATE: 1 of 4 HGS run(s) ended more than 5% after their time limit" in text and "C seed=0: +7.5 %" in text
     no_ortools = bench.summarize_scale([r for r in rows if r["solver"] == "hgs"], ortools_note="not installed")
     assert "OR-Tools: no rows (not installed)" in no_ortools
+    in_time = bench.summarize_scale([r for r in rows if r["instance"] != "C"])
+    assert "every HGS run ended within 5% of its time limit" in in_time and "LATE" not in in_time
     only_ortools = bench.scale_table([r for r in rows if r["solver"] == "ortools"])
     assert only_ortools.loc[("B", 30.0), "ortools"] == 470.0 and only_ortools["hgs_better"].isna().all()
 
@@ -306,7 +326,9 @@ def test_bench_scale_end_to_end_writes_and_resumes(tmp_path, capsys, monkeypatch
     last = rows[1]
     assert last["status"] == "feasible" and float(last["objective"]) > 0
     assert float(last["ls_time_s"]) > 0 and float(last["peak_rss_mb"]) > 0 and last["ls_runs"] == "1"
-    assert int(last["iterations"]) >= int(rows[0]["iterations"])
+    assert 0 < float(last["time_to_feasible_s"]) <= 0.4 and rows[0]["overrun_pct"] == last["overrun_pct"]
+    assert float(last["runtime_s"]) == pytest.approx(0.4 * (1 + float(last["overrun_pct"]) / 100))
+    assert rows[0]["status"] == "no_solution" or float(rows[0]["objective"]) >= float(last["objective"])
     data = bench.scale_instance(10, layout="random", windows="tight", seed=0)
     assert float(last["objective"]) <= evaluate(data, bench.planted_solution(10)).objective + 1e-6
     before = out.read_text()
