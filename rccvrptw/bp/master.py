@@ -88,10 +88,11 @@ class Master:
         self.limits = dict(data.objective.limits)
         self.limit_costs = [term_costs(data, name) for name in self.limits]
         self.num_rows = n + len(self.caps) + len(self.limits)
-        #: Artificial columns, first in the master: one per customer row, and under term limits
-        #: one in the route count row (a node's least route count may need more of a limited
-        #: term than allowed; the artificial keeps every restricted master feasible).
-        self.artificials = n + (1 if self.limits else 0)
+        #: Artificial columns, first in the master: one per customer row, and one in the route
+        #: count row (a node's least route count, from count branching, may need routes its
+        #: forbidden arcs or a limited term rule out; the artificial keeps every restricted
+        #: master feasible, found by hypothesis on an idle-time objective).
+        self.artificials = n + 1
         self.count_row = n + len(self.caps) - 1
         self.base_allowed = self._base_arcs()
         self.ng_size = min(params.ng_size or n, n)

@@ -47,6 +47,10 @@ class BpParams:
         Simplex iterations per strong-branching LP at most (``0``: solve them to optimality;
         a limit of 100 made rc_203.2 at ε = 5 far slower: 836 nodes unfinished in 120 s
         instead of 126 nodes in 15 s).
+    memory_limit
+        Megabytes of resident memory (the process's) at which the search stops, between two
+        nodes, with its incumbent, bound and gap, rather than be killed by the operating
+        system (``None``: no limit). One pricing call is bounded by ``max_labels``.
     """
 
     gap: float = 1e-6
@@ -59,6 +63,7 @@ class BpParams:
     mip_heuristic_every: int = 200
     strong_branching: int = 8
     strong_branching_iterations: int = 0
+    memory_limit: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.gap, int | float) or isinstance(self.gap, bool) or not 0 <= self.gap < 1:
@@ -73,6 +78,10 @@ class BpParams:
         self._non_negative_int("strong_branching_iterations", "0 solves the strong-branching LPs to optimality")
         if not _is_int(self.max_labels) or self.max_labels < 1:
             raise InputError(f"max_labels: must be a positive integer, got {self.max_labels!r}")
+        m = self.memory_limit
+        number = isinstance(m, int | float) and not isinstance(m, bool)
+        if m is not None and not (number and m > 0 and math.isfinite(m)):
+            raise InputError(f"memory_limit: must be a positive number of megabytes or None, got {m!r}")
         t = self.mip_heuristic_time
         if not isinstance(t, int | float) or isinstance(t, bool) or not (t >= 0 and math.isfinite(t)):
             raise InputError(f"mip_heuristic_time: must be a finite number of seconds >= 0 (0 disables it), got {t!r}")
@@ -107,6 +116,13 @@ class BpInfo:
         Labelling runs, their time and the labels they created in total.
     label_limit_hits
         Pricing calls stopped at ``max_labels`` (their nodes' bounds are not proven).
+    stop_reason
+        Why the search ended: ``"optimal"`` (the tree closed, or the gap reached),
+        ``"time limit"``, ``"memory limit"``, ``"label limit"`` (the tree closed but nodes
+        whose pricing stopped at ``max_labels`` keep the bound below the incumbent), or
+        ``"master LP not solved"`` (HiGHS did not solve a restricted master LP).
+    peak_memory_mb
+        The process's peak resident memory at the end of the search.
     arcs
         Arcs kept by the preprocessing (:func:`rccvrptw.arcs.eliminate_arcs`), depot arcs included.
     ng_size
@@ -128,5 +144,7 @@ class BpInfo:
     label_limit_hits: int
     arcs: int
     ng_size: int
+    stop_reason: str = "optimal"
+    peak_memory_mb: float = 0.0
     warm_start: str = "none"
     warm_start_objective: float | None = None

@@ -14,6 +14,7 @@ import heapq
 import itertools
 import logging
 import math
+import resource
 import time
 from dataclasses import dataclass, field
 from typing import Literal
@@ -127,6 +128,8 @@ class BranchAndPrice:
         self.root_time: float | None = None
         # least bound of nodes closed without a proven LP bound (pricing label limit)
         self.unproven_bound = math.inf
+        self.stop_reason = "optimal"
+        self.lp_failure = ""  # HiGHS's status when a restricted master LP was not solved
         self.master.add_routes([(i,) for i in range(1, data.num_customers + 1)])
         if start is not None:
             self.offer(start)
@@ -182,7 +185,8 @@ class BranchAndPrice:
             ok, value, primal, duals = m.solve_lp()
             if not ok:
                 # with the artificial columns the master is always feasible; treat as a failure
-                log.warning("bp: restricted master LP not solved to optimality (%s)", m.h.getModelStatus())
+                self.lp_failure = str(m.h.getModelStatus())
+                log.warning("bp: restricted master LP not solved to optimality (%s)", self.lp_failure)
                 return _NodeOutcome(bound, False)
             quick = m.price(duals, allowed, False, self.deadline)
             if quick.routes and m.add_routes(quick.routes, quick.costs):
@@ -292,6 +296,11 @@ class BranchAndPrice:
                 heap.clear()
                 break
             if time.perf_counter() >= self.deadline:
+                self.stop_reason = "time limit"
+                completed = False
+                break
+            if self._over_memory():
+                self.stop_reason = "memory limit"
                 completed = False
                 break
             node = heapq.heappop(heap)
@@ -316,8 +325,9 @@ class BranchAndPrice:
             if not out.solved:
                 if self.prunes(out.bound):
                     continue
-                # unfinished (time): keep the node open with its bound
+                # unfinished (time, or an LP HiGHS did not solve): keep the node open with its bound
                 heapq.heappush(heap, _Node(out.bound, node.ident, node.forbidden, node.count_lo, node.count_hi))
+                self.stop_reason = "master LP not solved" if self.lp_failure else "time limit"
                 completed = False
                 break
             for child in self._settle(node, out):
@@ -325,6 +335,11 @@ class BranchAndPrice:
                 child.ident = next(counter)
                 heapq.heappush(heap, child)
         return self._conclude(heap, completed)
+
+    def _over_memory(self) -> bool:
+        """Whether the process's resident memory exceeds ``params.memory_limit`` (megabytes)."""
+        limit = self.params.memory_limit
+        return limit is not None and resident_memory_mb() > limit
 
     def _root_solved(self, bound: float) -> None:
         self.root_bound = bound
@@ -385,5 +400,23 @@ class BranchAndPrice:
             return ("optimal" if self.incumbent is not None else "infeasible"), bound
         inc = self.incumbent_cost
         if self.incumbent is not None and inc > 0 and (inc - bound) / abs(inc) <= self.params.gap:
+            self.stop_reason = "optimal"
             return "optimal", bound
+        if not heap and completed:  # closed, but not every node's bound is proven
+            self.stop_reason = "label limit"
         return ("feasible" if self.incumbent is not None else "no_solution"), bound
+
+
+def resident_memory_mb() -> float:
+    """The process's resident memory in megabytes (Linux ``/proc``; elsewhere its peak so far)."""
+    try:
+        with open("/proc/self/statm", "rb") as fh:
+            pages = int(fh.read().split()[1])
+        return pages * resource.getpagesize() / 2**20
+    except (OSError, ValueError, IndexError):
+        return peak_memory_mb()
+
+
+def peak_memory_mb() -> float:
+    """The process's peak resident memory in megabytes (``ru_maxrss``, kilobytes on Linux)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0

@@ -7,7 +7,7 @@ import time
 
 from rccvrptw.bp.params import BpInfo, BpParams
 from rccvrptw.bp.pricing import price_routes
-from rccvrptw.bp.search import BranchAndPrice
+from rccvrptw.bp.search import BranchAndPrice, peak_memory_mb, resident_memory_mb
 from rccvrptw.compiled import announce_compile
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate, verified
@@ -95,7 +95,7 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
         search.progress(0, force=True)
         table.say(f"bp: {status} after {search.nodes} nodes in {runtime:.2f} s")
     info = _info(search, ctx, None if start is None else evaluate(data, start).objective)
-    limit = f" (time limit {ctx.time_limit:g} s)" if ctx.time_limit is not None else ""
+    limit = _stopped(search, params, ctx)
     if search.incumbent is None:
         message = (
             "branch-and-price proved that no plan meets every window and capacity" + data.objective.limits_note()
@@ -114,7 +114,7 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
         )
     ev = verified(data, search.incumbent, search.master_cost(search.incumbent), "branch-and-price")
     objective = ev.objective
-    message = "" if status == "optimal" else ("time limit reached" + limit if ctx.time_limit is not None else "")
+    message = "" if status == "optimal" else limit.strip(" ()")
     return Result(
         data=data,
         status=status,
@@ -128,6 +128,25 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
         message=message,
         info=info,
     )
+
+
+def _stopped(search: BranchAndPrice, params: BpParams, ctx: Context) -> str:
+    """Why an unfinished search stopped, as `` (…)`` after a message (empty when it finished)."""
+    reason = search.stop_reason
+    if reason == "time limit" and ctx.time_limit is not None:
+        return f" (time limit {ctx.time_limit:g} s reached)"
+    if reason == "time limit":
+        return " (deadline reached)"
+    if reason == "master LP not solved":
+        return f" (a restricted master LP was not solved to optimality: {search.lp_failure})"
+    if reason == "memory limit":
+        return f" (memory limit {params.memory_limit:g} MB reached: {resident_memory_mb():.0f} MB resident)"
+    if reason == "label limit":
+        return (
+            f" (label limit: {search.master.label_limit_hits} pricing calls stopped at max_labels="
+            f"{params.max_labels}, so their nodes' bounds are not proven)"
+        )
+    return ""
 
 
 def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -> BpInfo:
@@ -144,6 +163,8 @@ def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -
         pricing_time_s=m.pricing_time,
         labels=m.labels,
         label_limit_hits=m.label_limit_hits,
+        stop_reason=search.stop_reason,
+        peak_memory_mb=peak_memory_mb(),
         arcs=int(m.base_allowed.sum()),
         ng_size=m.ng_size,
         warm_start=ctx.warm_start,

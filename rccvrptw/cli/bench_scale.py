@@ -79,22 +79,26 @@ def run_scale(args: argparse.Namespace) -> int:
     from rccvrptw.bench.sweep import run_sweep
     from rccvrptw.cli.bench import backend_of, run_sweep_command
 
-    ortools = not args.no_ortools
+    def sweep_of(ortools: bool) -> list[Any]:
+        return scale.scale_sweep(
+            sizes=args.sizes or scale.SIZES,
+            layouts=args.layouts or scale.LAYOUTS,
+            windows=args.windows or tuple(scale.WINDOWS),
+            instance_seeds=args.instance_seeds,
+            seeds=args.seeds,
+            checkpoints=args.checkpoints or scale.CHECKPOINTS,
+            ortools=ortools,
+            ls_runs=args.ls_runs,
+        )
+
+    sweep = sweep_of(False)  # bad options are errors before any warning, and before the results file is touched
     note = "not run: --no-ortools" if args.no_ortools else None
-    if ortools and not scale.ortools_available():
-        note = "OR-Tools is not installed: pip install 'rccvrptw[bench]'"
-        print(f"rccvrptw: warning: {note}; running HGS only", file=sys.stderr)
-        ortools = False
-    sweep = scale.scale_sweep(
-        sizes=args.sizes or scale.SIZES,
-        layouts=args.layouts or scale.LAYOUTS,
-        windows=args.windows or tuple(scale.WINDOWS),
-        instance_seeds=args.instance_seeds,
-        seeds=args.seeds,
-        checkpoints=args.checkpoints or scale.CHECKPOINTS,
-        ortools=ortools,
-        ls_runs=args.ls_runs,
-    )  # bad options are errors before the results file is touched
+    if not args.no_ortools:
+        if scale.ortools_available():
+            sweep = sweep_of(True)
+        else:
+            note = "OR-Tools is not installed: pip install 'rccvrptw[bench]'"
+            print(f"rccvrptw: warning: {note}; running HGS only", file=sys.stderr)
     backend = backend_of(args)
     writer = ResultsWriter(args.output, scale.SCALE_COLUMNS, scale.SCALE_KEY, resume=args.resume)
 

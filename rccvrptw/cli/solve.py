@@ -25,6 +25,7 @@ _OPTIONS = {
     "max_iterations": "max_iterations",
     "max_no_improvement": "max_no_improvement",
     "seed": "seed",
+    "memory_limit": "memory_limit",
 }
 
 
@@ -78,6 +79,13 @@ def register(sub: Any) -> None:
     exact.add_argument("--gap", type=float, help="relative optimality gap (default 1e-6)")
     exact.add_argument("--threads", type=positive_int, help="solver threads")
     exact.add_argument("--log", action="store_const", const=True, help="show the solver's log")
+    bp = p.add_argument_group("branch-and-price (--method bp)")
+    bp.add_argument(
+        "--memory-limit",
+        type=positive_float,
+        metavar="MB",
+        help="stop the search, with its plan, bound and gap, once the process holds MB megabytes",
+    )
     milp = p.add_argument_group("MILP (--method milp)")
     milp.add_argument(
         "--formulation",

@@ -174,6 +174,29 @@ def test_label_limit_is_never_optimal(rc_207_4: ProblemData) -> None:
     assert isinstance(res.info, BpInfo) and res.info.label_limit_hits > 0
 
 
+def test_memory_limit_stops_with_the_reason(rc_207_4: ProblemData) -> None:
+    """Above its memory limit the search stops between nodes, keeps its plan and says why."""
+    start = construct(rc_207_4)
+    assert start is not None
+    res = solve_bp(rc_207_4, BpParams(memory_limit=1.0), initial_solution=start)  # below any process
+    assert res.status == "feasible" and res.is_feasible()
+    assert res.info.stop_reason == "memory limit" and res.info.nodes == 0
+    assert "memory limit 1 MB reached" in res.message
+    assert res.info.peak_memory_mb > 1.0
+    res = solve_bp(rc_207_4, BpParams(memory_limit=1.0))
+    assert res.status == "no_solution" and res.solution is None
+    assert "stopped without finding a feasible plan (memory limit 1 MB reached" in res.message
+    roomy = solve_bp(rc_207_4, BpParams(memory_limit=1e6))
+    assert roomy.status == "optimal" and roomy.info.stop_reason == "optimal"
+
+
+def test_label_limit_is_the_stop_reason(rc_207_4: ProblemData) -> None:
+    """A tree closed with unproven nodes names the label limit as what kept it from optimality."""
+    res = solve_bp(rc_207_4, BpParams(max_labels=1, mip_heuristic_time=0.0))
+    assert res.status == "feasible" and res.info.stop_reason == "label limit"
+    assert "max_labels=1" in res.message
+
+
 def test_result_info(rc_207_4: ProblemData) -> None:
     """A solved instance reports typed information: nodes, columns, the root bound, its history."""
     res = solve_bp(rc_207_4.replace(epsilon=2.0))
@@ -253,6 +276,10 @@ def test_nominal_budget_is_accepted(rc_207_4: ProblemData) -> None:
         ("mip_heuristic_every", 0),
         ("strong_branching", -1),
         ("strong_branching_iterations", 2.5),
+        ("memory_limit", 0),
+        ("memory_limit", -5.0),
+        ("memory_limit", math.inf),
+        ("memory_limit", True),
     ],
 )
 def test_invalid_params_are_refused(option: str, value: object) -> None:

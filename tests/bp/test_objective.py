@@ -187,17 +187,19 @@ def test_plan_upper_bound_exceeds_every_plan(data: rc.ProblemData) -> None:
 # ---------------------------------------------------------------------- the seed's figures
 
 #: bp's optimum on main before weighted objectives (objective as float.hex, routes), K = 6, c = 10.
+#: The routes of rc_205.1 are another optimal plan (same objective to the last bit) since the
+#: route-count row has an artificial column in every master, which changes HiGHS's LP path.
 _SEED_FIGURES = {
     ("rc_207.4", 0.0): ("0x1.ea0ff97247454p+7", [[1], [2], [3], [4], [5]]),
     ("rc_207.4", 5.0): ("0x1.0407fcb923a2ap+8", [[1], [2], [3], [4], [5]]),
-    ("rc_205.1", 0.0): ("0x1.17f8d916872b0p+11", [[6], [9], [11], [12], [1, 8, 7, 2, 4, 5], [3, 10, 13]]),
-    ("rc_205.1", 5.0): ("0x1.1a78d916872b0p+11", [[8], [12], [1, 7, 2, 4, 5], [3, 13], [6, 9], [11, 10]]),
+    ("rc_205.1", 0.0): ("0x1.17f8d916872b0p+11", [[1, 10, 13], [3, 9], [6], [8], [11, 7, 2, 4, 5], [12]]),
+    ("rc_205.1", 5.0): ("0x1.1a78d916872b0p+11", [[1, 7, 2, 4], [3, 10], [6, 9], [11, 8, 5], [12], [13]]),
 }
 
 
 @pytest.mark.parametrize(("name", "epsilon"), list(_SEED_FIGURES))
 def test_default_objective_is_unchanged(name: str, epsilon: float) -> None:
-    """With the seed's objective bp gives main's optimum to the last bit, and the same routes."""
+    """With the seed's objective bp gives main's optimum to the last bit, and the pinned routes."""
     from rccvrptw.io import read_instance
 
     data = read_instance(PB_DIR / f"{name}.txt", vehicles=6, capacity=10).replace(epsilon=epsilon)

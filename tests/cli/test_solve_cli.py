@@ -97,6 +97,14 @@ def test_enumerate_method(capsys: pytest.CaptureFixture[str]) -> None:
     assert capsys.readouterr().out.startswith("optimal 256.19")
 
 
+def test_memory_limit_stops_branch_and_price(capsys: pytest.CaptureFixture[str]) -> None:
+    """--memory-limit reaches branch-and-price, which stops with its warm start's plan and says why."""
+    args = ["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "bp", "--memory-limit", "1"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "feasible" in out and "memory limit 1 MB reached" in out
+
+
 def test_infeasible_exits_1(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """An infeasible instance exits 1 and names the reason."""
     path = _write(tmp_path, GOOD.replace("5 30", "1 4"))
@@ -119,6 +127,10 @@ def test_infeasible_exits_1(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
         (
             ["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--method", "hgs", "--gap", "0.1"],
             "'gap' do not apply",
+        ),
+        (
+            ["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--method", "hgs", "--memory-limit", "500"],
+            "'memory_limit' do not apply",
         ),
         (["solve", "{good}", "--vehicles", "1", "--capacity", "5", "--formulation", "seed"], "need an explicit method"),
         (["solve", "{good}", "--vehicles", "1", "--capacity", "1"], "exceeds the fleet"),
