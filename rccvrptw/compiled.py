@@ -1,7 +1,7 @@
 """Compiled (numba) kernels: how they are compiled, whether they are cached, and telling the user when they are not.
 
 :func:`njit` is the decorator of the kernels: numba's, compiling a kernel once per argument
-type rather than once per constant it is called with (see :class:`_Kernel`).
+type rather than once per constant it is called with (see ``_Kernel``).
 
 numba compiles a kernel on its first call and stores the machine code next to the source
 (``cache=True``), so only the first run after an install (or an edit) pays for compiling.
@@ -62,7 +62,7 @@ class _Kernel(CPUDispatcher):  # type: ignore[misc]
 
 
 def njit(function: Any = None, *, cache: bool = False, **options: Any) -> Any:
-    """``numba.njit`` (used as ``@njit`` or ``@njit(cache=True, ...)``) with :class:`_Kernel` dispatchers."""
+    """``numba.njit`` (used as ``@njit`` or ``@njit(cache=True, ...)``) with ``_Kernel`` dispatchers."""
 
     def wrap(py_func: Any) -> Any:
         kernel = _Kernel(py_func=py_func, locals={}, targetoptions={**options, "nopython": True, "boundscheck": None})

@@ -47,7 +47,7 @@ class LocalSearch:
 
     With a finite ``deadline`` (a ``time.perf_counter()`` value) a search is cut short when
     it would run past it: it gets a budget of move evaluations, the time left times the rate
-    measured on this instance so far (:data:`FIRST_RATE` before any), so that one search of a
+    measured on this instance so far (``FIRST_RATE`` before any), so that one search of a
     large instance cannot overrun a time limit.
     """
 
@@ -97,7 +97,7 @@ class LocalSearch:
 #: rather than late).
 FIRST_RATE = 1.0e6
 
-#: Seconds of local search after which the measured rate replaces :data:`FIRST_RATE`.
+#: Seconds of local search after which the measured rate replaces ``FIRST_RATE``.
 _RATE_AFTER_S = 0.05
 
 
