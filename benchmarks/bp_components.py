@@ -1,12 +1,13 @@
-"""Ablation of branch-and-price's components (issue 14): cuts, completion bounds, arc fixing, diving.
+"""Ablation of branch-and-price's components (issue 14): ``rccvrptw.bp.params.COMPONENTS``.
 
-Runs ``solve(data, "bp", time_limit=S, **switches)`` on each instance with every component on,
-then with each one off in turn (or only with all on: ``on``), one run after another in this
-process, and prints one CSV row per run::
+Runs ``solve(data, "bp", time_limit=S, **switches)`` on each instance with the default
+components, then with each one switched in turn (off when on by default, on when off; only
+the defaults: ``on``; one component: its name), one run after another in this process, and
+prints one CSV row per run (``changed``: ``-name`` off, ``+name`` on)::
 
     python benchmarks/bp_components.py rc2 rc_206.2,rc_204.1 [TIME_LIMIT] [on]
     python benchmarks/bp_components.py vrplib PATH/CMT1.vrp:5 [TIME_LIMIT] [on]
-    python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on]
+    python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on | COMPONENT]
 
 (``rc2``: Potvin–Bengio with K = 6, c = 10, ε = 0; ``vrplib``: ``path:vehicles``; ``solomon``:
 the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) Times are whole
@@ -20,9 +21,8 @@ import sys
 
 from rccvrptw import ProblemData, solve
 from rccvrptw.bench.instances import read_rc2
+from rccvrptw.bp.params import COMPONENTS, BpParams
 from rccvrptw.io import read_instance
-
-COMPONENTS = ("capacity_cuts", "completion_bounds", "arc_fixing", "diving")
 
 
 def _instances(kind: str, names: list[str]) -> list[ProblemData]:
@@ -44,16 +44,25 @@ def _instances(kind: str, names: list[str]) -> list[ProblemData]:
 def main() -> None:
     kind, names = sys.argv[1], sys.argv[2].split(",")
     limit = float(sys.argv[3]) if len(sys.argv) > 3 else 600.0
-    offs = [None] if sys.argv[4:] == ["on"] else [None, *COMPONENTS]
-    print("instance,off,status,objective,bound,root_bound,nodes,cuts,arcs_fixed,warm_start_objective,runtime_s")
+    # "on": the defaults only; "NAME": the defaults, then NAME switched; else each switched in turn
+    which = sys.argv[4] if len(sys.argv) > 4 else ""
+    if which not in ("", "on", *COMPONENTS):
+        raise SystemExit(f"unknown component {which!r}: on or one of {', '.join(COMPONENTS)}")
+    flips = [None] if which == "on" else [None, which] if which else [None, *COMPONENTS]
+    defaults = BpParams()
+    print(
+        "instance,changed,status,objective,bound,root_bound,nodes,cuts,arcs_fixed,routes_enumerated,"
+        "warm_start_objective,runtime_s"
+    )
     for data in _instances(kind, names):
-        for off in offs:
-            switches = {name: name != off for name in COMPONENTS}
+        for flip in flips:
+            switches = {name: getattr(defaults, name) != (name == flip) for name in COMPONENTS}
             r = solve(data, "bp", time_limit=limit, display=False, **switches)
             info = r.info
+            changed = "none" if flip is None else ("+" if switches[flip] else "-") + flip
             print(
-                f"{data.name},{off or 'none'},{r.status},{r.objective},{r.bound},{info.root_bound},{info.nodes},"
-                f"{info.cuts},{info.arcs_fixed},{info.warm_start_objective},{r.runtime_s:.2f}",
+                f"{data.name},{changed},{r.status},{r.objective},{r.bound},{info.root_bound},{info.nodes},"
+                f"{info.cuts},{info.arcs_fixed},{info.routes_enumerated},{info.warm_start_objective},{r.runtime_s:.2f}",
                 flush=True,
             )
 

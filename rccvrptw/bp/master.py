@@ -22,6 +22,7 @@ from rccvrptw.bp.costs import plan_upper_bound, route_cost, route_costs, term_co
 from rccvrptw.bp.cuts import CapacityCut
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_COMPLETE, STATUS_LABEL_LIMIT, ng_neighbourhoods, price_routes
+from rccvrptw.bp.route_enumeration import enumerate_routes
 from rccvrptw.highs import match_highs_threads
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import TOLERANCE, tables
@@ -31,6 +32,7 @@ __all__ = [
     "MAX_ROOM_STEPS",
     "REDUCED_COST_TOL",
     "Master",
+    "PoolMip",
     "Pricing",
     "load_unit",
     "longest_route",
@@ -94,6 +96,15 @@ def new_highs(threads: int | None) -> Any:
         h.setOptionValue("threads", int(threads))
     match_highs_threads(threads)
     return h
+
+
+@dataclass(frozen=True)
+class PoolMip:
+    """The set-partitioning MIP over a list of routes: its best plan (``None``: none found) and
+    whether HiGHS proved it optimal over the list (or the list holds no plan)."""
+
+    routes: list[tuple[int, ...]] | None
+    proven: bool
 
 
 @dataclass(frozen=True)
@@ -465,36 +476,91 @@ class Master:
 
         Returns the routes of the best plan HiGHS finds within ``seconds``, or ``None``.
         """
+        cols = [c for c, r in enumerate(self.routes) if len(set(r)) == len(r)]
+        pool = self.solve_pool([self.routes[c] for c in cols], [self.costs[c] for c in cols], seconds, gap)
+        return pool.routes
+
+    def enumerate_routes(
+        self, duals: np.ndarray, allowed: np.ndarray, gap: float, max_routes: int, deadline: float
+    ) -> tuple[int, list[tuple[int, ...]], list[float], list[float]]:
+        """Every elementary route of reduced cost below ``gap`` on ``duals`` (the seed's objective),
+        up to dominance (:mod:`rccvrptw.bp.route_enumeration`): ``(status, routes, costs,
+        reduced costs)``, the list complete only with ``STATUS_COMPLETE``."""
+        penalties = -np.asarray(duals[self.n : self.n + len(self.caps)], dtype=np.float64)
+        penalties[:-1] = np.maximum(penalties[:-1], 0.0)
+        t0 = time.perf_counter()
+        status, routes, lengths, rcs, costs, labels = enumerate_routes(
+            self.tab,
+            float(self.capacity),
+            self.arc_prices(duals),
+            self.thresholds,
+            penalties,
+            allowed,
+            float(gap),
+            int(max_routes),
+            int(self.params.max_labels),
+            float(deadline),
+            int(self.longest),
+            float(self.load_unit),
+        )
+        self.pricing_time += time.perf_counter() - t0
+        self.labels += int(labels)
+        out = [tuple(int(v) for v in routes[r, : lengths[r]]) for r in range(routes.shape[0])]
+        return int(status), out, [float(c) for c in costs], [float(r) for r in rcs]
+
+    def solve_pool(
+        self,
+        routes: list[tuple[int, ...]],
+        costs: list[float],
+        seconds: float,
+        gap: float,
+        budget: tuple[list[float], float] | None = None,
+    ) -> PoolMip:
+        """The set-partitioning MIP over ``routes`` (the master's rows, no branching decisions).
+
+        ``budget = (reduced costs, limit)`` adds the row ``Σ_r rc_r x_r ≤ limit`` and solves
+        without HiGHS's presolve, which on 86 777 enumerated routes of rc_203.2 took 206 s
+        past a time limit of 28 s (its presolve does not check the clock); without it, 7 s.
+        """
         hs = self.highspy
         h = new_highs(self.params.threads)
-        h.setOptionValue("time_limit", float(seconds))
+        h.setOptionValue("time_limit", max(float(seconds), 0.0))
         h.setOptionValue("mip_rel_gap", float(gap))
         lower, upper = self.row_bounds()
+        if budget is not None:
+            h.setOptionValue("presolve", "off")
+            lower = np.append(lower, -hs.kHighsInf)
+            upper = np.append(upper, budget[1])
         starts: list[int] = []
         index: list[int] = []
         value: list[float] = []
-        cols = [c for c, r in enumerate(self.routes) if len(set(r)) == len(r)]
-        for c in cols:
-            rows, coefs = self.column(self.routes[c])
+        for r, route in enumerate(routes):
+            rows, coefs = self.column(route)
+            if budget is not None:
+                rows.append(len(lower) - 1)
+                coefs.append(budget[0][r])
             starts.append(len(index))
             index += rows
             value += coefs
-        k = len(cols)
+        k = len(routes)
         empty_i = np.array([], dtype=np.int32)
         h.addRows(len(lower), lower, upper, 0, empty_i, empty_i, np.array([], dtype=np.float64))
         h.addCols(
             k,
-            np.array([self.costs[c] for c in cols]),
+            np.array(costs, dtype=np.float64),
             np.zeros(k),
             np.ones(k),
             len(index),
             np.array(starts, dtype=np.int32),
             np.array(index, dtype=np.int32),
-            np.array(value),
+            np.array(value, dtype=np.float64),
         )
         h.changeColsIntegrality(k, np.arange(k, dtype=np.int32), np.array([hs.HighsVarType.kInteger] * k))
         h.run()
-        if h.getInfo().primal_solution_status != 2:  # kSolutionStatusFeasible
-            return None
-        x = np.asarray(h.getSolution().col_value)
-        return [self.routes[cols[c]] for c in range(k) if x[c] > 0.5]
+        status = h.getModelStatus()
+        proven = status in (hs.HighsModelStatus.kOptimal, hs.HighsModelStatus.kInfeasible)
+        plan = None
+        if h.getInfo().primal_solution_status == 2:  # kSolutionStatusFeasible
+            x = np.asarray(h.getSolution().col_value)
+            plan = [routes[c] for c in range(k) if x[c] > 0.5]
+        return PoolMip(plan, proven)

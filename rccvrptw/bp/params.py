@@ -7,7 +7,10 @@ from dataclasses import dataclass
 
 from rccvrptw.errors import InputError
 
-__all__ = ["BpInfo", "BpParams"]
+__all__ = ["COMPONENTS", "BpInfo", "BpParams"]
+
+#: The switchable components of the search (boolean fields of :class:`BpParams`).
+COMPONENTS = ("capacity_cuts", "completion_bounds", "arc_fixing", "diving", "route_enumeration")
 
 
 def _is_int(value: object) -> bool:
@@ -62,6 +65,13 @@ class BpParams:
         After the root (and its MIP heuristic), dive for a plan: force the route of the
         largest fractional value, re-run the column generation, repeat until the LP is
         integral; at most a tenth of the time left.
+    route_enumeration
+        When the incumbent is within 1 % of the root LP, list every route whose reduced cost on
+        the root's duals is below that gap and solve the set-partitioning MIP over them
+        (:mod:`rccvrptw.bp.route_enumeration`); a proven MIP ends the search. The seed's
+        objective with completion bounds only; retried each time the gap halves. Off by
+        default: on the RC2 instances that branch, HiGHS's MIP over the 30 000–100 000 routes
+        listed costs far more than the tree (docs/formulations.md).
     memory_limit
         Megabytes of resident memory (the process's) at which the search stops, between two
         nodes, with its incumbent, bound and gap, rather than be killed by the operating
@@ -83,6 +93,7 @@ class BpParams:
     completion_bounds: bool = True
     arc_fixing: bool = True
     diving: bool = True
+    route_enumeration: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.gap, int | float) or isinstance(self.gap, bool) or not 0 <= self.gap < 1:
@@ -91,7 +102,7 @@ class BpParams:
             raise InputError(f"threads: must be a positive integer or None (HiGHS's default), got {self.threads!r}")
         if not isinstance(self.log, bool):
             raise InputError(f"log: must be True or False, got {self.log!r}")
-        for name in ("capacity_cuts", "completion_bounds", "arc_fixing", "diving"):
+        for name in COMPONENTS:
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"{name}: must be True or False, got {getattr(self, name)!r}")
         self._non_negative_int("ng_size", "0 gives elementary pricing")
@@ -149,6 +160,8 @@ class BpInfo:
         Rounded capacity cuts added to the master (:mod:`rccvrptw.bp.cuts`).
     arcs_fixed
         Arcs removed at the root by reduced-cost fixing (``BpParams.arc_fixing``).
+    routes_enumerated
+        Routes of the last complete route enumeration (``BpParams.route_enumeration``; 0: none).
     arcs
         Arcs kept by the preprocessing (:func:`rccvrptw.arcs.eliminate_arcs`), depot arcs included.
     ng_size
@@ -174,5 +187,6 @@ class BpInfo:
     peak_memory_mb: float = 0.0
     cuts: int = 0
     arcs_fixed: int = 0
+    routes_enumerated: int = 0
     warm_start: str = "none"
     warm_start_objective: float | None = None

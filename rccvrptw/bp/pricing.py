@@ -105,6 +105,8 @@ __all__ = [
     "completion_bounds",
     "ng_neighbourhoods",
     "price_routes",
+    "window_bounds",
+    "window_step",
 ]
 
 #: The labelling ran to completion (exact when the dominance used the memory).
@@ -118,6 +120,9 @@ STATUS_TIME_LIMIT = 2
 NEGATIVE_REDUCED_COST = 1e-9
 
 _TIME_CHECK = 2048
+
+#: Time steps of :func:`window_bounds` at most, and its largest table (entries, 8 bytes each).
+WINDOW_STEPS, MAX_WINDOW_STATES = 256, 4_000_000
 
 
 def ng_neighbourhoods(time: np.ndarray, size: int) -> np.ndarray:
@@ -196,7 +201,8 @@ def price_routes(  # type: ignore[no-untyped-def]
     longest, unit
         Most customers a route can hold, and the load step of the bounds: with ``longest > 0``
         and the seed's objective, labels whose :func:`completion_bounds` show no completion of
-        negative reduced cost are not kept; ``0`` keeps every label.
+        negative reduced cost are not kept; ``0`` keeps every label. A run that records
+        ``useful`` (arc fixing) also uses :func:`window_bounds`.
     threshold, useful
         Labels are dropped when no completion can bring them below ``threshold`` (``0``: only
         negative reduced costs matter). ``useful``, an ``(n+1, n+1)`` boolean matrix (a
@@ -238,8 +244,10 @@ def price_routes(  # type: ignore[no-untyped-def]
     depot_leave = np.empty(width, dtype=np.float64)
     depart(tab, depot_leave)
     bounded = longest > 0 and not weighted
-    bound = _completion_table(tab, prices, penalties, allowed, capacity, unit, longest if bounded else 0)
     recording = useful.shape[0] == n + 1
+    # window bounds only for arc fixing (``useful`` recorded), a run of its own: per pricing call
+    # their table of time steps costs more than it saves (C101, RC101)
+    bound = _completion_table(tab, prices, penalties, allowed, capacity, unit, longest if bounded else 0, recording)
     k = -1  # the label being extended (-1: the depot)
     processed = 0
     while k < count and status == STATUS_COMPLETE:
@@ -326,15 +334,92 @@ def price_routes(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _completion_table(tab, prices, penalties, allowed, capacity, unit, longest):  # type: ignore[no-untyped-def]
-    """:func:`completion_bounds` with the least closing penalty (an empty table for ``longest = 0``)."""
+def _completion_table(tab, prices, penalties, allowed, capacity, unit, longest, windows):  # type: ignore[no-untyped-def]
+    """:func:`completion_bounds` and (with ``windows``) :func:`window_bounds` with the least
+    closing penalty, and the time step of the latter (empty tables for ``longest = 0``; an empty
+    window table when no window binds)."""
     if longest == 0:
-        return np.zeros((1, 1, 1))
+        return np.zeros((1, 1, 1)), np.full((1, 1, 1), -np.inf), 1.0
     closing = penalties[-1]  # every route pays the route-count row's; the others are >= 0 or dropped
     for t in range(penalties.shape[0] - 1):
         if penalties[t] < 0.0:
             closing += penalties[t]
-    return completion_bounds(tab, prices, allowed, capacity, unit, closing, longest)
+    by_load = completion_bounds(tab, prices, allowed, capacity, unit, closing, longest)
+    step = window_step(tab, longest) if windows else 0.0
+    if step <= 0.0:
+        return by_load, np.full((1, 1, 1), -np.inf), 1.0
+    return by_load, window_bounds(tab, prices, allowed, closing, longest, step), step
+
+
+@njit(cache=True)
+def window_step(tab, longest):  # type: ignore[no-untyped-def]
+    """The time step of :func:`window_bounds`: the latest due time over :data:`WINDOW_STEPS`,
+    coarsened so that the table has at most :data:`MAX_WINDOW_STATES` entries; ``0`` (no
+    table) when no customer's window binds (every ready time 0 and no due time before the
+    latest) or a due time is not finite."""
+    n = tab.base.shape[0] - 1
+    latest = 0.0
+    binds = False
+    for v in range(1, n + 1):
+        if not np.isfinite(tab.due[v]):
+            return 0.0
+        latest = max(latest, tab.due[v])
+        binds = binds or tab.ready[v] > 0.0
+    for v in range(1, n + 1):
+        binds = binds or tab.due[v] < latest
+    if not binds or latest <= 0.0:
+        return 0.0
+    steps = min(WINDOW_STEPS, MAX_WINDOW_STATES // ((n + 1) * (longest + 1)) - 1)
+    return latest / steps if steps >= 8 else 0.0
+
+
+@njit(cache=True)
+def window_bounds(tab, prices, allowed, closing, longest, step):  # type: ignore[no-untyped-def]
+    """``G[v, k, m]``: a lower bound on the reduced cost a route adds after leaving ``v`` at any
+    time ``t ≥ k·step``, serving ``m`` more customers, with the windows kept.
+
+    The relaxation of :func:`completion_bounds` with the time windows in place of the capacity:
+    a start is ``max(ready[w], t + L[v, w])`` (``L`` the top layer's least travel time) and
+    must be by ``due[w]``; a customer may repeat, the capacity and the return are dropped.
+    Its least cost ``G*(v, t, m)`` is non-decreasing in ``t`` (a later departure starts
+    nothing earlier and meets no more due times), so rounding each departure down to the
+    grid of ``step`` gives a lower bound::
+
+        G[v, k, m] = min over w of  s − prices[v, w] + G[w, ⌊(s + service[w]) / step⌋, m − 1],
+        s = max(ready[w], k·step + L[v, w]) ≤ due[w],
+
+    ``G[v, k, 0] = closing``, the index capped at the last step (``G*`` beyond it is no
+    smaller), ``inf`` where no ``m`` customers fit. Used with :func:`completion_bounds`: the
+    larger of the two bounds a completion of ``m`` customers has.
+    """
+    n = tab.base.shape[0] - 1
+    arc = tab.deviated if tab.absorbing else tab.base
+    steps = int(np.ceil(np.max(tab.due[1:]) / step - TOLERANCE))
+    table = np.full((n + 1, steps + 1, longest + 1), np.inf)
+    table[:, :, 0] = closing
+    for m in range(1, longest + 1):
+        for v in range(n + 1):
+            for w in range(1, n + 1):
+                if w == v or not allowed[v, w]:
+                    continue
+                for k in range(steps + 1):
+                    s = max(tab.ready[w], k * step + arc[v, w])
+                    if s > tab.due[w] + TOLERANCE:
+                        break  # later departures miss the due time too
+                    after = _step_down((s + tab.service[w]) / step, steps)
+                    value = s - prices[v, w] + table[w, after, m - 1]
+                    if value < table[v, k, m]:
+                        table[v, k, m] = value
+    return table
+
+
+@njit(cache=True, inline="always")
+def _step_down(t, steps):  # type: ignore[no-untyped-def]
+    """``⌊t⌋`` (rounded down a little further against round-off), within ``[0, steps]``."""
+    k = int(np.floor(t - 1e-9))
+    if k < 0:
+        return 0
+    return k if k < steps else steps
 
 
 @njit(cache=True)
@@ -385,15 +470,21 @@ def _steps_up(room):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def _completion(table, j, room, leave):  # type: ignore[no-untyped-def]
+def _completion(bounds, j, room, leave):  # type: ignore[no-untyped-def]
     """The least reduced cost any completion adds to a label at ``j`` leaving at ``leave``
-    (``room`` in steps of the table's unit)."""
+    (``room`` in steps of the load unit): over the customers ``m`` still served, the larger of
+    :func:`completion_bounds`'s and :func:`window_bounds`'s bounds."""
+    by_load, by_time, step = bounds
     r = _steps_up(room)
-    if r >= table.shape[1]:
-        r = table.shape[1] - 1
+    if r >= by_load.shape[1]:
+        r = by_load.shape[1] - 1
+    timed = by_time.shape[1] > 1
+    k = _step_down(leave / step, by_time.shape[1] - 1) if timed else 0
     best = np.inf
-    for m in range(table.shape[2]):
-        value = m * leave + table[j, r, m]
+    for m in range(by_load.shape[2]):
+        value = m * leave + by_load[j, r, m]
+        if timed and by_time[j, k, m] > value:
+            value = by_time[j, k, m]
         if value < best:
             best = value
     return best

@@ -23,7 +23,7 @@ import numpy as np
 
 from rccvrptw.bp.costs import plan_upper_bound
 from rccvrptw.bp.cuts import separate_capacity_cuts
-from rccvrptw.bp.master import REDUCED_COST_TOL, Master
+from rccvrptw.bp.master import REDUCED_COST_TOL, Master, PoolMip
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_COMPLETE
 from rccvrptw.errors import EvaluationMismatchError
@@ -47,6 +47,11 @@ MAX_CUTS_PER_ROUND, MAX_CUTS_FACTOR = 20, 5
 #: Arc fixing is tried when the incumbent is within this fraction of the root LP, with at most
 #: this share of the time left (or these seconds without a time limit).
 FIXING_GAP, FIXING_SHARE, FIXING_SECONDS = 0.02, 0.1, 60.0
+#: Route enumeration is tried when the incumbent is within this fraction of the root LP (and
+#: the gap has halved since the last attempt); it lists at most this many routes, in at most
+#: this share of the time left, and their MIP gets at most the second share.
+ENUMERATION_GAP, ENUMERATION_ROUTES = 0.01, 100_000
+ENUMERATION_SHARE, POOL_SHARE, ENUMERATION_SECONDS = 0.1, 0.5, 60.0
 #: A dive at the root takes at most this share of the time left (these seconds without a limit).
 DIVING_SHARE, DIVING_SECONDS = 0.1, 60.0
 #: Seconds between progress lines.
@@ -140,6 +145,9 @@ class BranchAndPrice:
         self.arcs_fixed = 0  # arcs removed by reduced-cost fixing
         self.root_duals: tuple[float, np.ndarray, np.ndarray] | None = None  # the converged root's LP
         self.fixed_at_gap = math.inf  # the gap of the last fixing attempt
+        self.enumerated_at_gap = math.inf  # the gap of the last enumeration attempt
+        self.routes_enumerated = 0  # routes of the last complete enumeration
+        self.closed = False  # the route enumeration's MIP proved the incumbent optimal
         self.diving = False  # a dive's column generation is running (its LPs are not the tree's)
         self.lp_failure = ""  # HiGHS's status when a restricted master LP was not solved
         self.master.add_routes([(i,) for i in range(1, data.num_customers + 1)])
@@ -251,23 +259,74 @@ class BranchAndPrice:
         plan costs at least the root LP plus the reduced cost of each of its routes. One
         attempt takes at most :data:`FIXING_SHARE` of the time left.
         """
-        if not self.params.arc_fixing or self.root_duals is None or not math.isfinite(self.incumbent_cost):
+        gap = self._root_gap(FIXING_GAP, self.fixed_at_gap)
+        if not self.params.arc_fixing or gap <= 0.0:
             return
-        value, duals, allowed = self.root_duals
-        inc = self.incumbent_cost
-        gap = inc - value - max(self.params.gap * abs(inc), ABSOLUTE_GAP)
-        if gap <= 0.0 or gap > FIXING_GAP * abs(value) or gap > 0.5 * self.fixed_at_gap:
-            return
+        assert self.root_duals is not None
+        _value, duals, allowed = self.root_duals
         self.fixed_at_gap = gap
         now = time.perf_counter()
-        deadline = (
-            min(self.deadline, now + FIXING_SHARE * max(0.0, self.deadline - now))
-            if math.isfinite(self.deadline)
-            else now + FIXING_SECONDS
-        )
+        deadline = self._share(FIXING_SHARE, FIXING_SECONDS)
         removed = self.master.fix_arcs(duals, allowed & self.master.base_allowed, gap, deadline)
         self.arcs_fixed += removed
         log.debug("bp: %d arcs fixed (gap %.4f) in %.2f s", removed, gap, time.perf_counter() - now)
+
+    def _root_gap(self, share: float, last: float) -> float:
+        """``incumbent − root LP`` less the pruning tolerance when it is below ``share`` of the
+        root LP and at most half ``last``; else 0 (also without a converged root or an incumbent)."""
+        if self.root_duals is None or not math.isfinite(self.incumbent_cost):
+            return 0.0
+        value = self.root_duals[0]
+        inc = self.incumbent_cost
+        gap = inc - value - max(self.params.gap * abs(inc), ABSOLUTE_GAP)
+        return gap if 0.0 < gap <= share * abs(value) and gap <= 0.5 * last else 0.0
+
+    def _share(self, share: float, seconds: float) -> float:
+        """The deadline of a step that may take ``share`` of the time left (``seconds`` without a limit)."""
+        now = time.perf_counter()
+        if math.isfinite(self.deadline):
+            return min(self.deadline, now + share * max(0.0, self.deadline - now))
+        return now + seconds
+
+    def enumerate_routes(self) -> None:
+        """List every route whose reduced cost on the root's duals is below ``incumbent − root
+        LP`` (:mod:`rccvrptw.bp.route_enumeration`) and solve the set-partitioning MIP over them.
+
+        A plan cheaper than the incumbent uses only such routes, so when the list is complete
+        and HiGHS proves the MIP, its plan or the incumbent is optimal and the search is
+        :attr:`closed`. Tried when the gap is within :data:`ENUMERATION_GAP` of the root LP and
+        has halved since the last attempt; for the seed's objective with completion bounds.
+        """
+        m = self.master
+        gap = self._root_gap(ENUMERATION_GAP, self.enumerated_at_gap)
+        if not self.params.route_enumeration or gap <= 0.0 or m.longest == 0 or m.limits:
+            return
+        assert self.root_duals is not None
+        self.enumerated_at_gap = gap
+        _value, duals, allowed = self.root_duals
+        t0, labels = time.perf_counter(), m.labels
+        tolerance = m.K * REDUCED_COST_TOL  # every other route of the plan may be this far below 0
+        status, routes, costs, reduced = m.enumerate_routes(
+            duals, allowed & m.base_allowed, gap + tolerance, ENUMERATION_ROUTES,
+            self._share(ENUMERATION_SHARE, ENUMERATION_SECONDS),
+        )  # fmt: skip
+        log.debug(
+            "bp: %d routes enumerated (status %d, gap %.4f, %d labels) in %.2f s",
+            len(routes), status, gap, m.labels - labels, time.perf_counter() - t0,
+        )  # fmt: skip
+        if status != STATUS_COMPLETE:
+            return
+        self.routes_enumerated = len(routes)
+        seconds = self._share(POOL_SHARE, ENUMERATION_SECONDS) - time.perf_counter()
+        # a plan below the incumbent also has its routes' reduced costs sum below the gap
+        budget = (reduced, gap + tolerance)
+        pool = m.solve_pool(routes, costs, seconds, self.params.gap, budget) if routes else PoolMip(None, True)
+        if pool.routes is not None:
+            self.offer(Solution(pool.routes))
+        if pool.proven:
+            # every plan cheaper than the incumbent by more than the gap was in the MIP
+            self.closed = True
+            self.unproven_bound = math.inf
 
     # ------------------------------------------------------------------ heuristics
     def mip_heuristic(self, seconds: float) -> None:
@@ -288,8 +347,7 @@ class BranchAndPrice:
         """
         m = self.master
         saved, self.diving = self.deadline, True
-        now = time.perf_counter()
-        self.deadline = min(saved, now + DIVING_SHARE * (saved - now)) if math.isfinite(saved) else now + DIVING_SECONDS
+        self.deadline = self._share(DIVING_SHARE, DIVING_SECONDS)
         try:
             for _ in range(m.n):
                 fractional = np.flatnonzero((values > INTEGRALITY_TOL) & (values < 1.0 - INTEGRALITY_TOL))
@@ -388,7 +446,7 @@ class BranchAndPrice:
         completed = True
         last_progress = time.perf_counter()
         while heap:
-            if self.prunes(heap[0].bound):
+            if self.closed or self.prunes(heap[0].bound):
                 heap.clear()
                 break
             if time.perf_counter() >= self.deadline:
@@ -475,7 +533,8 @@ class BranchAndPrice:
             if self.prunes(out.bound):
                 return []
         self.fix_arcs()
-        return children
+        self.enumerate_routes()
+        return [] if self.closed else children
 
     def _accept_integral(self, node: _Node, out: _NodeOutcome) -> None:
         assert out.values is not None

@@ -167,6 +167,7 @@ def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -
         peak_memory_mb=peak_memory_mb(),
         cuts=len(m.cuts),
         arcs_fixed=search.arcs_fixed,
+        routes_enumerated=search.routes_enumerated,
         arcs=int(m.base_allowed.sum()),
         ng_size=m.ng_size,
         warm_start=ctx.warm_start,

@@ -22,6 +22,10 @@ _COMPONENT_SWITCHES = {
     "arc_fixing": "keep every arc after the root (no reduced-cost fixing)",
     "diving": "no dive for a plan after the root",
 }
+#: Components off by default that a ``--…`` flag switches on: option name -> help.
+_COMPONENTS_OFF = {
+    "route_enumeration": "list the routes below the root's gap and solve their MIP (off by default)",
+}
 
 
 #: Flags passed to ``solve`` as method options when given: flag dest -> option name.
@@ -35,7 +39,7 @@ _OPTIONS = {
     "max_no_improvement": "max_no_improvement",
     "seed": "seed",
     "memory_limit": "memory_limit",
-    **{name: name for name in _COMPONENT_SWITCHES},
+    **{name: name for name in (*_COMPONENT_SWITCHES, *_COMPONENTS_OFF)},
 }
 
 
@@ -100,6 +104,8 @@ def register(sub: Any) -> None:
         bp.add_argument(
             f"--no-{option.replace('_', '-')}", dest=option, action="store_const", const=False, help=help_text
         )
+    for option, help_text in _COMPONENTS_OFF.items():
+        bp.add_argument(f"--{option.replace('_', '-')}", dest=option, action="store_const", const=True, help=help_text)
     milp = p.add_argument_group("MILP (--method milp)")
     milp.add_argument(
         "--formulation",

@@ -16,6 +16,7 @@ from rccvrptw.bp import BpInfo, BpParams, solve_bp
 from rccvrptw.bp import search as search_module
 from rccvrptw.bp.cuts import CapacityCut, entries, separate_capacity_cuts, vehicles_needed
 from rccvrptw.bp.master import load_unit, longest_route
+from rccvrptw.bp.params import COMPONENTS
 from rccvrptw.bp.pricing import STATUS_COMPLETE, completion_bounds
 from rccvrptw.bp.search import BranchAndPrice, _Node
 from rccvrptw.enumeration import solve_enumerate
@@ -250,7 +251,7 @@ def test_bp_reports_the_same_optimum_with_every_component() -> None:
     assert all(evaluate(rc_205_1, r.solution).feasible for r in results if r.solution is not None)
 
 
-@pytest.mark.parametrize("name", ["capacity_cuts", "completion_bounds", "arc_fixing", "diving"])
+@pytest.mark.parametrize("name", COMPONENTS)
 def test_switches_must_be_booleans(name: str) -> None:
     with pytest.raises(InputError, match=name):
         BpParams(**{name: 1})  # type: ignore[arg-type]

@@ -106,11 +106,13 @@ def test_memory_limit_stops_branch_and_price(capsys: pytest.CaptureFixture[str])
 
 
 def test_component_switches_reach_branch_and_price(capsys: pytest.CaptureFixture[str]) -> None:
-    """The --no-… switches of bp's components reach it, and its optimum is unchanged."""
+    """The --no-… switches of bp's components (and --route-enumeration) reach it, and its optimum
+    is unchanged."""
     base = ["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "bp", "--quiet"]
     assert main(base) == 0
     first = capsys.readouterr().out
-    assert main([*base, "--no-capacity-cuts", "--no-completion-bounds", "--no-arc-fixing", "--no-diving"]) == 0
+    switches = ["--no-capacity-cuts", "--no-completion-bounds", "--no-arc-fixing", "--no-diving"]
+    assert main([*base, *switches, "--route-enumeration"]) == 0
     assert capsys.readouterr().out.split()[:2] == first.split()[:2] == ["optimal", "256.1956"]
 
 
