@@ -353,8 +353,8 @@ def _completion_table(tab, prices, penalties, allowed, capacity, unit, longest, 
 
 @njit(cache=True)
 def window_step(tab, longest):  # type: ignore[no-untyped-def]
-    """The time step of :func:`window_bounds`: the latest due time over :data:`WINDOW_STEPS`,
-    coarsened so that the table has at most :data:`MAX_WINDOW_STATES` entries; ``0`` (no
+    """The time step of :func:`window_bounds`: the latest due time over ``WINDOW_STEPS``,
+    coarsened so that the table has at most ``MAX_WINDOW_STATES`` entries; ``0`` (no
     table) when no customer's window binds (every ready time 0 and no due time before the
     latest) or a due time is not finite."""
     n = tab.base.shape[0] - 1

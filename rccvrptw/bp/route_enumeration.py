@@ -5,7 +5,7 @@ Once the root's column generation has converged with duals ``(π, μ, cut duals)
 ``z ≥ z_LP + Σ_r rc_r x_r`` (the master's rows hold for ``x`` and the duals' signs match
 them). So a plan cheaper than the incumbent ``z*`` uses only routes with ``rc_r < z* − z_LP``.
 When that gap is small, the routes below it are few; :func:`enumerate_routes` lists them and
-the set-partitioning MIP over that list (:meth:`rccvrptw.bp.master.Master.solve_pool`) either
+the set-partitioning MIP over that list (``Master.solve_pool`` in ``rccvrptw.bp.master``) either
 finds the optimum or shows that the incumbent is optimal (Baldacci, Christofides & Mingozzi
 2008).
 
@@ -66,10 +66,10 @@ def enumerate_routes(  # type: ignore[no-untyped-def]
     """Every elementary route of reduced cost below ``threshold``, up to the dominance of the
     module docstring (a route left out has a listed one of the same customers that is no dearer).
 
-    The arguments are those of :func:`rccvrptw.bp.pricing.price_routes` (``longest > 0``:
-    with the completion bounds), for the seed's objective; ``max_routes`` and ``max_labels``
+    The arguments are those of ``price_routes`` of :mod:`rccvrptw.bp.pricing` (``longest > 0``:
+    with the completion bounds, and the window bounds), for the seed's objective; ``max_routes`` and ``max_labels``
     bound the work. Returns ``(status, routes, lengths, reduced_costs, route_costs, labels)``
-    by increasing reduced cost; the list is complete only with :data:`STATUS_COMPLETE`
+    by increasing reduced cost; the list is complete only with status ``STATUS_COMPLETE``
     (otherwise :data:`STATUS_ROUTE_LIMIT`, ``STATUS_LABEL_LIMIT`` or ``STATUS_TIME_LIMIT``).
     """
     n = tab.base.shape[0] - 1
