@@ -22,7 +22,7 @@ from rccvrptw import ProblemData, solve
 from rccvrptw.bench.instances import read_rc2
 from rccvrptw.io import read_instance
 
-COMPONENTS = ("capacity_cuts", "completion_bounds", "arc_fixing", "diving")
+COMPONENTS = ("capacity_cuts", "subset_row_cuts", "completion_bounds", "arc_fixing", "diving")
 
 
 def _instances(kind: str, names: list[str]) -> list[ProblemData]:
@@ -45,15 +45,19 @@ def main() -> None:
     kind, names = sys.argv[1], sys.argv[2].split(",")
     limit = float(sys.argv[3]) if len(sys.argv) > 3 else 600.0
     offs = [None] if sys.argv[4:] == ["on"] else [None, *COMPONENTS]
-    print("instance,off,status,objective,bound,root_bound,nodes,cuts,arcs_fixed,warm_start_objective,runtime_s")
+    print(
+        "instance,off,status,objective,bound,root_bound,root_time_s,nodes,cuts,subset_row_cuts,arcs_fixed,"
+        "warm_start_objective,runtime_s"
+    )
     for data in _instances(kind, names):
         for off in offs:
             switches = {name: name != off for name in COMPONENTS}
             r = solve(data, "bp", time_limit=limit, display=False, **switches)
             info = r.info
             print(
-                f"{data.name},{off or 'none'},{r.status},{r.objective},{r.bound},{info.root_bound},{info.nodes},"
-                f"{info.cuts},{info.arcs_fixed},{info.warm_start_objective},{r.runtime_s:.2f}",
+                f"{data.name},{off or 'none'},{r.status},{r.objective},{r.bound},{info.root_bound},"
+                f"{info.root_time_s},{info.nodes},{info.cuts},{info.subset_row_cuts},{info.arcs_fixed},"
+                f"{info.warm_start_objective},{r.runtime_s:.2f}",
                 flush=True,
             )
 

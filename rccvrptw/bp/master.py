@@ -22,6 +22,7 @@ from rccvrptw.bp.costs import plan_upper_bound, route_cost, route_costs, term_co
 from rccvrptw.bp.cuts import CapacityCut
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_COMPLETE, STATUS_LABEL_LIMIT, ng_neighbourhoods, price_routes
+from rccvrptw.bp.subset_row import SubsetRowCut
 from rccvrptw.highs import match_highs_threads
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import TOLERANCE, tables
@@ -29,6 +30,7 @@ from rccvrptw.schedule import TOLERANCE, tables
 __all__ = [
     "MAX_BOUND_STATES",
     "MAX_ROOM_STEPS",
+    "MAX_SUBSET_ROWS",
     "REDUCED_COST_TOL",
     "Master",
     "Pricing",
@@ -47,6 +49,10 @@ MAX_BOUND_STATES = 4_000_000
 _NOT_RECORDED = np.zeros((1, 1), dtype=np.bool_)
 #: Capacity steps of the completion bounds at most (demands are rounded down to the step).
 MAX_ROOM_STEPS = 64
+#: Subset-row cuts the master holds at most (the labelling's state: two 64-bit words).
+MAX_SUBSET_ROWS = 128
+#: A subset-row cut whose price ``−σ`` is at most this is left out of the labelling.
+_SRC_PRICE_TOL = 1e-9
 
 
 def longest_route(demand: np.ndarray, capacity: float) -> int:
@@ -129,9 +135,17 @@ class Master:
         self.limits = dict(data.objective.limits)
         self.limit_costs = [term_costs(data, name) for name in self.limits]
         self.num_rows = n + len(self.caps) + len(self.limits)
-        #: Rounded capacity cuts (:mod:`rccvrptw.bp.cuts`), rows ``num_rows, num_rows + 1, …``.
+        #: Rounded capacity cuts (:mod:`rccvrptw.bp.cuts`), in rows :attr:`cut_rows` (after
+        #: ``num_rows``, in the order the cuts of either kind were added).
         self.cuts: list[CapacityCut] = []
+        self.cut_rows: list[int] = []
         self._cut_into = np.zeros((0, (n + 1) ** 2), dtype=np.bool_)  # per cut: which flat arcs enter its set
+        #: Subset-row cuts (:mod:`rccvrptw.bp.subset_row`), in rows :attr:`subset_row_rows`.
+        self.subset_rows: list[SubsetRowCut] = []
+        self.subset_row_rows: list[int] = []
+        self._src_in = np.zeros((0, n + 1), dtype=np.bool_)  # per cut: its three customers
+        self._src_memory = np.zeros((0, n + 1), dtype=np.bool_)  # per cut: its memory
+        self.total_rows = self.num_rows
         #: Artificial columns, first in the master: one per customer row, and one in the route
         #: count row (a node's least route count, from count branching, may need routes its
         #: forbidden arcs or a limited term rule out; the artificial keeps every restricted
@@ -250,8 +264,14 @@ class Master:
             if self.cuts:  # the cuts' coefficients: arcs of the route into each cut's set
                 entering = self._cut_into[:, arcs].sum(axis=1)
                 for cut in np.flatnonzero(entering).tolist():
-                    rows.append(self.num_rows + cut)
+                    rows.append(self.cut_rows[cut])
                     coefs.append(float(entering[cut]))
+            if self.subset_rows:  # only cuts with two visits or more of their customers can count
+                for cut in np.flatnonzero(self._src_in[:, list(route)].sum(axis=1) >= 2).tolist():
+                    coef = self.subset_rows[cut].coefficient(route)
+                    if coef:
+                        rows.append(self.subset_row_rows[cut])
+                        coefs.append(float(coef))
             starts.append(len(index))
             index += rows
             value += coefs
@@ -292,6 +312,8 @@ class Master:
             index += (cols + self.artificials).tolist()
             value += [1.0] * len(cut.customers) + coef[cols].tolist()
             self.cuts.append(cut)
+            self.cut_rows.append(self.total_rows)
+            self.total_rows += 1
             self._cut_into = np.vstack([self._cut_into, into[None, :]])
         if cuts:
             inf = self.highspy.kHighsInf
@@ -305,15 +327,75 @@ class Master:
                 np.array(value, dtype=np.float64),
             )
 
+    def add_subset_row_cuts(self, cuts: list[SubsetRowCut]) -> None:
+        """Add subset-row ``cuts`` as ``≤ 1`` rows over every column (the artificials' coefficient is 0)."""
+        n1 = self.n + 1
+        flat, col = self._flat()
+        heads = flat % n1  # the node each arc enters: the route's customers, then the depot
+        starts: list[int] = []
+        index: list[int] = []
+        value: list[float] = []
+        for cut in cuts:
+            inside = np.zeros(n1, dtype=np.bool_)
+            inside[list(cut.customers)] = True
+            memory = np.zeros(n1, dtype=np.bool_)
+            memory[list(cut.memory)] = True
+            visits = np.bincount(col, weights=inside[heads].astype(np.float64), minlength=len(self.routes))
+            starts.append(len(index))
+            for c in np.flatnonzero(visits >= 2).tolist():  # fewer visits: coefficient 0
+                coef = cut.coefficient(self.routes[c])
+                if coef:
+                    index.append(c + self.artificials)
+                    value.append(float(coef))
+            self.subset_rows.append(cut)
+            self.subset_row_rows.append(self.total_rows)
+            self.total_rows += 1
+            self._src_in = np.vstack([self._src_in, inside[None, :]])
+            self._src_memory = np.vstack([self._src_memory, memory[None, :]])
+        if cuts:
+            self.h.addRows(
+                len(cuts),
+                np.full(len(cuts), -self.highspy.kHighsInf),
+                np.ones(len(cuts)),
+                len(index),
+                np.array(starts, dtype=np.int32),
+                np.array(index, dtype=np.int32),
+                np.array(value, dtype=np.float64),
+            )
+
+    def subset_row_state(self, duals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The labelling's subset-row arguments on ``duals``: ``(visit, memory, price)``.
+
+        Only the cuts of price ``−σ > 0`` are active (a cut added after these duals were
+        computed was not in that LP: its dual is 0); none gives zero-width arrays.
+        """
+        n1 = self.n + 1
+        rows = np.array(self.subset_row_rows, dtype=np.int64)
+        known = rows < duals.shape[0]
+        price = np.zeros(len(rows))
+        price[known] = -duals[rows[known]]
+        active = np.flatnonzero(price > _SRC_PRICE_TOL)
+        words = -(-active.size // 64)
+        visit = np.zeros((n1, words), dtype=np.uint64)
+        memory = np.zeros((n1, words), dtype=np.uint64)
+        for bit, cut in enumerate(active.tolist()):
+            mask = np.uint64(1) << np.uint64(bit % 64)
+            visit[self._src_in[cut], bit // 64] |= mask
+            memory[self._src_memory[cut], bit // 64] |= mask
+        out = np.zeros(64 * words)
+        out[: active.size] = price[active]
+        return visit, memory, out
+
     def arc_prices(self, duals: np.ndarray) -> np.ndarray:
         """``prices[i, j]``: the customer row's dual of ``j`` plus the duals of the cuts ``i → j`` enters."""
         n = self.n
         prices = np.zeros((n + 1, n + 1))
         prices[:, 1:] = duals[:n]
         # cuts added after these duals were computed were not in that LP: their dual is 0
-        known = min(len(self.cuts), max(0, duals.shape[0] - self.num_rows))
+        rows = np.array(self.cut_rows, dtype=np.int64)
+        known = int(np.sum(rows < duals.shape[0]))  # rows grow with the cuts: a prefix is known
         if known:
-            mu = np.maximum(duals[self.num_rows : self.num_rows + known], 0.0)  # >= 0; round-off dropped
+            mu = np.maximum(duals[rows[:known]], 0.0)  # >= 0; round-off dropped
             prices += (mu @ self._cut_into[:known]).reshape(n + 1, n + 1)
         return prices
 
@@ -429,6 +511,7 @@ class Master:
             first = n + len(self.caps)
             prices = {name: max(0.0, -float(duals[first + k])) for k, name in enumerate(self.limits)}
             costs = with_prices(costs, self.data, prices)
+        src_visit, src_memory, src_price = self.subset_row_state(duals)
         t0 = time.perf_counter()
         status, routes, lengths, rcs, priced, min_rc, labels = price_routes(
             self.tab,
@@ -447,6 +530,9 @@ class Master:
             float(self.load_unit),
             float(threshold),
             useful,
+            src_visit,
+            src_memory,
+            src_price,
         )
         self.pricing_time += time.perf_counter() - t0
         self.pricing_calls += 1

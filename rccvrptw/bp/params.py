@@ -50,6 +50,11 @@ class BpParams:
     capacity_cuts
         Separate rounded capacity cuts (:mod:`rccvrptw.bp.cuts`) whenever a node's column
         generation converges, and add them to the master for the rest of the search.
+    subset_row_cuts
+        Separate limited-memory subset-row cuts on three customers
+        (:mod:`rccvrptw.bp.subset_row`) whenever a node's column generation converges and no
+        capacity cut is violated; the labelling then carries a state per cut with a
+        non-zero dual.
     completion_bounds
         Drop labels of the exact and heuristic pricing that no completion can make negative,
         by :func:`rccvrptw.bp.pricing.completion_bounds` (the seed's objective with integral
@@ -80,6 +85,7 @@ class BpParams:
     strong_branching_iterations: int = 0
     memory_limit: float | None = None
     capacity_cuts: bool = True
+    subset_row_cuts: bool = True
     completion_bounds: bool = True
     arc_fixing: bool = True
     diving: bool = True
@@ -91,7 +97,7 @@ class BpParams:
             raise InputError(f"threads: must be a positive integer or None (HiGHS's default), got {self.threads!r}")
         if not isinstance(self.log, bool):
             raise InputError(f"log: must be True or False, got {self.log!r}")
-        for name in ("capacity_cuts", "completion_bounds", "arc_fixing", "diving"):
+        for name in ("capacity_cuts", "subset_row_cuts", "completion_bounds", "arc_fixing", "diving"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"{name}: must be True or False, got {getattr(self, name)!r}")
         self._non_negative_int("ng_size", "0 gives elementary pricing")
@@ -147,6 +153,8 @@ class BpInfo:
         The process's peak resident memory at the end of the search.
     cuts
         Rounded capacity cuts added to the master (:mod:`rccvrptw.bp.cuts`).
+    subset_row_cuts
+        Subset-row cuts added to the master (:mod:`rccvrptw.bp.subset_row`).
     arcs_fixed
         Arcs removed at the root by reduced-cost fixing (``BpParams.arc_fixing``).
     arcs
@@ -173,6 +181,7 @@ class BpInfo:
     stop_reason: str = "optimal"
     peak_memory_mb: float = 0.0
     cuts: int = 0
+    subset_row_cuts: int = 0
     arcs_fixed: int = 0
     warm_start: str = "none"
     warm_start_objective: float | None = None

@@ -70,6 +70,34 @@ and the robust cuts of :mod:`rccvrptw.bp.cuts` that the arc enters), so ``Σ π`
 the route's arcs. Two labels at the same node have the same completions, and a completion
 collects the same prices from either, so every dominance rule above holds unchanged.
 
+**Subset-row cuts** (:mod:`rccvrptw.bp.subset_row`; Jepsen, Petersen, Spoorendonk & Pisinger
+2008, with the limited node memory of Pecin, Pessoa, Poggi & Uchoa 2017). A cut ``c`` of
+customers ``S_c`` and memory ``M_c ⊇ S_c`` has the dual ``σ_c ≤ 0`` (a ``≤ 1`` row of the
+minimising master), so a route pays ``p_c = −σ_c ≥ 0`` each time its coefficient grows. Its
+coefficient is not a sum over arcs: a label carries one state bit ``s(c)`` per active cut,
+0 at the depot; extending to ``j`` resets it when ``j ∉ M_c``, and at ``j ∈ S_c`` turns a 1
+into a 0 (the coefficient grows, ``p_c`` is added to ``cost``) and a 0 into a 1. ``A``
+dominates ``B`` at the same node when the other conditions above hold and::
+
+    cost_A + Σ_{c: s_A(c) = 1, s_B(c) = 0} p_c  ≤  cost_B      (with the slack for a weighted objective)
+
+*Proof.* Cut a completion ``S`` at its first customer outside ``M_c`` (both states reset
+there, and the rest costs both labels the same). Before it, with ``k`` visits of ``S_c``, a
+state ``s`` grows the coefficient ``⌊(s + k) / 2⌋`` times. So along ``S`` label ``A`` pays
+for cut ``c`` at most ``p_c`` more than ``B`` when ``s_A(c) = 1, s_B(c) = 0``, and no more
+otherwise (``⌊(1 + k)/2⌋ − ⌊k/2⌋ ≤ 1``, and the count is non-decreasing in ``s``). Every other
+part of the completion's cost is bounded as above, so ``reduced cost_A(S) ≤ reduced
+cost_B(S)``. Without active cuts the sum is empty and the rules are the ones above; the
+state arrays then have no columns, and the labels are exactly those of the plain labelling.
+
+The completion bounds stay valid with subset-row cuts: they relax the completion further by
+dropping its cut payments, which are ``≥ 0``. The ``useful`` recording of arc fixing stays
+correct for the same reason as before: a route below the threshold passes the bound at every
+prefix (the bound is below its true completion cost, payments included), and when its
+prefix label at ``j`` is dominated, the dominating label's completion along the same route
+costs no more (the proof above, payments included), so that label's route is below the
+threshold too and records the same arcs from ``j`` on.
+
 ``memory`` is the ng-route memory (Baldacci, Mingozzi & Roberti 2011): extending to ``j``
 keeps the customers of the memory that lie in ``j``'s neighbourhood ``N(j)`` and adds ``j``;
 ``j`` may not be visited while it is in memory. With ``N(j)`` = every customer this is the
@@ -87,6 +115,9 @@ References
 Feillet, Dejax, Gendreau & Gueguen (2004), an exact algorithm for the elementary shortest path
 problem with resource constraints. Baldacci, Mingozzi & Roberti (2011), new route relaxation
 and pricing strategies for the vehicle routing problem.
+Jepsen, Petersen, Spoorendonk & Pisinger (2008), subset-row inequalities applied to the
+vehicle-routing problem with time windows. Pecin, Pessoa, Poggi & Uchoa (2017), improved
+branch-cut-and-price for capacitated vehicle routing.
 """
 
 from __future__ import annotations
@@ -160,6 +191,9 @@ def price_routes(  # type: ignore[no-untyped-def]
     unit,
     threshold,
     useful,
+    src_visit,
+    src_memory,
+    src_price,
 ):
     """Labelling for routes of negative reduced cost.
 
@@ -205,6 +239,13 @@ def price_routes(  # type: ignore[no-untyped-def]
         (a dominating label at ``i`` extends over the same arc at least as cheaply), or a
         closing below it. A complete run therefore leaves ``False`` only on arcs that every
         route of reduced cost below ``threshold`` avoids (reduced-cost arc fixing).
+    src_visit, src_memory, src_price
+        The active subset-row cuts (:mod:`rccvrptw.bp.subset_row`), ``64·words`` of them at most,
+        cut ``c`` as bit ``c % 64`` of word ``c // 64``: ``src_visit[j]`` the cuts whose three
+        customers hold ``j``, ``src_memory[j]`` those whose memory holds ``j`` (both
+        ``(n+1, words)`` uint64), ``src_price[c] = −σ_c ≥ 0`` the price a route pays each time
+        its coefficient in cut ``c`` grows. ``words = 0`` (zero-width arrays): no cut, the
+        labels are those of the plain labelling.
 
     Returns
     -------
@@ -220,7 +261,7 @@ def price_routes(  # type: ignore[no-untyped-def]
     words = ng.shape[1]
     weighted = costs.weighted
     width = tab.layers + 1  # departure layers per label (1: nominal or a box's worst view)
-    node, parent, leaves, noms, loads, cs, lats, alive, mem = _new_labels(1024, width, words)
+    node, parent, leaves, noms, loads, cs, lats, alive, mem, srcs = _new_labels(1024, width, words, src_visit.shape[1])
     count = 0
     buckets = np.empty((n + 1, 64), dtype=np.int32)  # per-node lists of live labels
     bucket_len = np.zeros(n + 1, dtype=np.int64)
@@ -231,6 +272,7 @@ def price_routes(  # type: ignore[no-untyped-def]
     min_rc = np.inf
     status = STATUS_COMPLETE
     new_mem = np.zeros(words, dtype=np.uint64)
+    new_src = np.zeros(src_visit.shape[1], dtype=np.uint64)
     one = np.uint64(1)
     # departure layers of the schedule algebra: the label extended, its extension, the depot
     leave_in = np.empty(width, dtype=np.float64)
@@ -264,6 +306,7 @@ def price_routes(  # type: ignore[no-untyped-def]
             if start > tab.due[j] + TOLERANCE:
                 continue
             _ng_memory(mem, k, ng, j, new_mem)
+            src_cost = _src_step(srcs, k, src_visit, src_memory, src_price, j, new_src)
             if weighted:
                 # the nominal schedule (idle, distance, duration), as :func:`rccvrptw.bp.costs.route_cost`
                 travel = costs.nominal[i, j]
@@ -271,39 +314,42 @@ def price_routes(  # type: ignore[no-untyped-def]
                 nom_start = arrival if arrival > tab.ready[j] else tab.ready[j]
                 nom = nom_start + tab.service[j]
                 step = costs.latency[j] * start + costs.idle * (nom_start - arrival) + costs.distance * travel
-                c = cost0 + step - prices[i, j]
+                c = cost0 + step - prices[i, j] + src_cost
                 lat = lat0 + step
                 if recording:
                     useful[i, j] = True
                 if _dominated_weighted(
                     leaves, noms, cs, loads, mem, alive, buckets, bucket_len, j, leave_out, nom, c, q, new_mem,
-                    use_sets, costs.idle, costs.duration,
+                    use_sets, costs.idle, costs.duration, srcs, new_src, src_price,
                 ):  # fmt: skip
                     continue
             else:
                 nom = leave_out[0]
-                c = cost0 + start - prices[i, j]
+                c = cost0 + start - prices[i, j] + src_cost
                 lat = lat0 + start
                 if bounded and c + _completion(bound, j, (capacity - q) / unit, leave_out[width - 1]) >= threshold:
                     continue  # no completion of this label has a reduced cost below the threshold
                 if recording:
                     useful[i, j] = True
                 if _dominated(
-                    leaves, cs, loads, mem, alive, buckets, bucket_len, j, leave_out, c, q, new_mem, use_sets
-                ):
+                    leaves, cs, loads, mem, alive, buckets, bucket_len, j, leave_out, c, q, new_mem, use_sets,
+                    srcs, new_src, src_price,
+                ):  # fmt: skip
                     continue
             if count >= max_labels:
                 status = STATUS_LABEL_LIMIT
                 break
             if count >= node.shape[0]:
-                node, parent, leaves, noms, loads, cs, lats, alive, mem = _grow_labels(
-                    node, parent, leaves, noms, loads, cs, lats, alive, mem, count
+                node, parent, leaves, noms, loads, cs, lats, alive, mem, srcs = _grow_labels(
+                    node, parent, leaves, noms, loads, cs, lats, alive, mem, srcs, count
                 )
             lab = count
             count += 1
             _store_label(
                 node, parent, leaves, noms, loads, cs, lats, alive, mem, lab, j, k, leave_out, nom, q, c, lat, new_mem
             )
+            for w in range(new_src.shape[0]):
+                srcs[lab, w] = new_src[w]
             buckets = _list_label(buckets, bucket_len, j, lab)
             if not allowed[j, 0] or return_lateness(tab, leave_out, j) > TOLERANCE:
                 continue
@@ -400,11 +446,11 @@ def _completion(table, j, room, leave):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _new_labels(size, width, words):  # type: ignore[no-untyped-def]
+def _new_labels(size, width, words, src_words):  # type: ignore[no-untyped-def]
     """Storage for ``size`` labels: node, parent label (``-1``: the depot), departure per layer
     (``width`` columns, the last the worst case), nominal departure, load, reduced cost, route
-    cost so far (the closing term excluded), whether undominated, and ng memory (``words``
-    64-bit words)."""
+    cost so far (the closing term excluded), whether undominated, ng memory (``words``
+    64-bit words) and subset-row states (``src_words`` words, one bit per active cut)."""
     return (
         np.empty(size, dtype=np.int32),
         np.empty(size, dtype=np.int32),
@@ -415,17 +461,20 @@ def _new_labels(size, width, words):  # type: ignore[no-untyped-def]
         np.empty(size, dtype=np.float64),
         np.empty(size, dtype=np.bool_),
         np.zeros((size, words), dtype=np.uint64),
+        np.zeros((size, src_words), dtype=np.uint64),
     )
 
 
 @njit(cache=True)
-def _grow_labels(node, parent, leaves, noms, loads, costs, lats, alive, mem, count):  # type: ignore[no-untyped-def]
+def _grow_labels(node, parent, leaves, noms, loads, costs, lats, alive, mem, srcs, count):  # type: ignore[no-untyped-def]
     """The label storage doubled, its first ``count`` labels kept."""
     size = node.shape[0] * 2
     mem2 = np.zeros((size, mem.shape[1]), dtype=np.uint64)
     mem2[:count] = mem[:count]
     leaves2 = np.empty((size, leaves.shape[1]), dtype=np.float64)
     leaves2[:count] = leaves[:count]
+    srcs2 = np.zeros((size, srcs.shape[1]), dtype=np.uint64)
+    srcs2[:count] = srcs[:count]
     return (
         _grow(node, size),
         _grow(parent, size),
@@ -436,6 +485,7 @@ def _grow_labels(node, parent, leaves, noms, loads, costs, lats, alive, mem, cou
         _grow(lats, size),
         _grow(alive, size),
         mem2,
+        srcs2,
     )
 
 
@@ -491,12 +541,16 @@ def _ng_memory(mem, k, ng, j, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets):  # type: ignore[no-untyped-def]
-    """Whether a live label at ``j`` dominates the new one ``(leave, c, q, new_mem)``.
+def _dominated(  # type: ignore[no-untyped-def]
+    leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, c, q, new_mem, use_sets, srcs, new_src, src_price
+):
+    """Whether a live label at ``j`` dominates the new one ``(leave, c, q, new_mem, new_src)``.
 
     ``leave`` holds the new label's departure layers; a label dominates only when it leaves
     no later on every layer. Drops (marks dead and unlists) the labels at ``j`` the new one
     dominates, until it is found dominated; the memories are compared only with ``use_sets``.
+    With subset-row cuts, ``A`` dominates ``B`` only when ``c_A`` plus the prices of the cuts
+    whose state is 1 in ``A`` and 0 in ``B`` is at most ``c_B`` (see the module docstring).
     """
     dominated = False
     write = 0
@@ -504,9 +558,13 @@ def _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, 
         b = buckets[j, p]
         if not dominated:
             if costs[b] <= c and loads[b] <= q and _row_earlier(leaves, b, leave):
-                dominated = not use_sets or _row_within(mem, b, new_mem)
+                dominated = (not use_sets or _row_within(mem, b, new_mem)) and costs[b] + _row_extra(
+                    srcs, b, new_src, src_price
+                ) <= c
             if not dominated and c <= costs[b] and q <= loads[b] and _earlier_row(leave, leaves, b):  # noqa: SIM102
-                if not use_sets or _within_row(new_mem, mem, b):
+                if (not use_sets or _within_row(new_mem, mem, b)) and c + _extra_row(
+                    new_src, srcs, b, src_price
+                ) <= costs[b]:
                     alive[b] = False
                     continue
         buckets[j, write] = b
@@ -517,12 +575,14 @@ def _dominated(leaves, costs, loads, mem, alive, buckets, bucket_len, j, leave, 
 
 @njit(cache=True)
 def _dominated_weighted(  # type: ignore[no-untyped-def]
-    leaves, noms, costs, loads, mem, alive, buckets, bucket_len, j, leave, nom, c, q, new_mem, use_sets, idle, duration
-):
+    leaves, noms, costs, loads, mem, alive, buckets, bucket_len, j, leave, nom, c, q, new_mem, use_sets, idle, duration,
+    srcs, new_src, src_price,
+):  # fmt: skip
     """:func:`_dominated` for a weighted objective: the nominal departure is a resource too.
 
     ``A`` dominates ``B`` when ``leave_A ≤ leave_B`` on every layer, ``load_A ≤ load_B``,
-    ``memory_A ⊆ memory_B`` and ``c_A + _nominal_slack(nom_A, nom_B) ≤ c_B`` (see the module
+    ``memory_A ⊆ memory_B`` and ``c_A + _nominal_slack(nom_A, nom_B) + extra ≤ c_B``, ``extra``
+    the prices of the subset-row cuts whose state is 1 in ``A`` and 0 in ``B`` (see the module
     docstring).
     """
     dominated = False
@@ -535,13 +595,17 @@ def _dominated_weighted(  # type: ignore[no-untyped-def]
                 and costs[b] + _nominal_slack(noms[b], nom, idle, duration) <= c
                 and _row_earlier(leaves, b, leave)
             ):
-                dominated = not use_sets or _row_within(mem, b, new_mem)
+                dominated = (not use_sets or _row_within(mem, b, new_mem)) and costs[b] + _nominal_slack(
+                    noms[b], nom, idle, duration
+                ) + _row_extra(srcs, b, new_src, src_price) <= c
             if (
                 not dominated
                 and q <= loads[b]
                 and c + _nominal_slack(nom, noms[b], idle, duration) <= costs[b]
                 and _earlier_row(leave, leaves, b)
                 and (not use_sets or _within_row(new_mem, mem, b))
+                and c + _nominal_slack(nom, noms[b], idle, duration) + _extra_row(new_src, srcs, b, src_price)
+                <= costs[b]
             ):
                 alive[b] = False
                 continue
@@ -603,6 +667,60 @@ def _within_row(other, rows, b):  # type: ignore[no-untyped-def]
         if other[w] & ~rows[b, w]:
             return False
     return True
+
+
+@njit(cache=True, inline="always")
+def _src_step(srcs, k, visit, memory, price, j, out):  # type: ignore[no-untyped-def]
+    """Write into ``out`` the subset-row states of label ``k`` (``-1``: the depot, all 0) extended
+    to ``j``; returns the prices of the cuts whose coefficient grows there.
+
+    Per cut: a state is reset when ``j`` is not in the cut's memory; at one of its customers a
+    state 1 becomes 0 and the coefficient grows, a state 0 becomes 1.
+    """
+    extra = 0.0
+    for w in range(out.shape[0]):
+        state = (srcs[k, w] if k >= 0 else np.uint64(0)) & memory[j, w]
+        hit = state & visit[j, w]
+        out[w] = state ^ visit[j, w]
+        if hit:
+            extra += _bits_price(hit, price, 64 * w)
+    return extra
+
+
+@njit(cache=True, inline="always")
+def _row_extra(srcs, b, other, price):  # type: ignore[no-untyped-def]
+    """The prices of the cuts whose state is 1 in ``srcs[b]`` and 0 in ``other``."""
+    extra = 0.0
+    for w in range(other.shape[0]):
+        bits = srcs[b, w] & ~other[w]
+        if bits:
+            extra += _bits_price(bits, price, 64 * w)
+    return extra
+
+
+@njit(cache=True, inline="always")
+def _extra_row(other, srcs, b, price):  # type: ignore[no-untyped-def]
+    """The prices of the cuts whose state is 1 in ``other`` and 0 in ``srcs[b]``."""
+    extra = 0.0
+    for w in range(other.shape[0]):
+        bits = other[w] & ~srcs[b, w]
+        if bits:
+            extra += _bits_price(bits, price, 64 * w)
+    return extra
+
+
+@njit(cache=True)
+def _bits_price(bits, price, first):  # type: ignore[no-untyped-def]
+    """``Σ price[first + c]`` over the set bits ``c`` of the word ``bits``."""
+    total = 0.0
+    c = first
+    one = np.uint64(1)
+    while bits:
+        if bits & one:
+            total += price[c]
+        bits >>= one
+        c += 1
+    return total
 
 
 @njit(cache=True)

@@ -23,9 +23,10 @@ import numpy as np
 
 from rccvrptw.bp.costs import plan_upper_bound
 from rccvrptw.bp.cuts import separate_capacity_cuts
-from rccvrptw.bp.master import REDUCED_COST_TOL, Master
+from rccvrptw.bp.master import MAX_SUBSET_ROWS, REDUCED_COST_TOL, Master
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_COMPLETE
+from rccvrptw.bp.subset_row import separate_subset_row_cuts
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
@@ -44,6 +45,9 @@ ABSOLUTE_GAP = 1e-9
 _MIN_GAIN, _MAX_GAIN = 1e-6, 1e12
 #: Cuts added per separation round at most, and in all at most this factor times ``n``.
 MAX_CUTS_PER_ROUND, MAX_CUTS_FACTOR = 20, 5
+#: Subset-row cuts per separation round at most, and in all at most this factor times ``n``
+#: (and :data:`~rccvrptw.bp.master.MAX_SUBSET_ROWS`).
+MAX_SUBSET_ROWS_PER_ROUND, MAX_SUBSET_ROWS_FACTOR = 20, 2
 #: Arc fixing is tried when the incumbent is within this fraction of the root LP, with at most
 #: this share of the time left (or these seconds without a time limit).
 FIXING_GAP, FIXING_SHARE, FIXING_SECONDS = 0.02, 0.1, 60.0
@@ -226,6 +230,28 @@ class BranchAndPrice:
             return _NodeOutcome(bound, True, primal[n:], art, count_artificial=extra)
 
     def _add_cuts(self, primal: np.ndarray) -> bool:
+        """Separate cuts on the converged LP solution ``primal``: rounded capacity cuts, and when
+        none is violated, subset-row cuts; whether any was added."""
+        return self._add_capacity_cuts(primal) or self._add_subset_row_cuts(primal)
+
+    def _add_subset_row_cuts(self, primal: np.ndarray) -> bool:
+        """Separate subset-row cuts on the LP solution ``primal``; whether any was added.
+
+        As for the capacity cuts, the tree looks for them only when the root found some.
+        """
+        m = self.master
+        most = min(MAX_SUBSET_ROWS, MAX_SUBSET_ROWS_FACTOR * m.n) - len(m.subset_rows)
+        if not self.params.subset_row_cuts or most <= 0 or (self.nodes > 1 and not m.subset_rows):
+            return False
+        known = frozenset(c.customers for c in m.subset_rows)
+        values = primal[m.artificials :]
+        cuts = separate_subset_row_cuts(
+            m.routes, values, m.n, max_cuts=min(MAX_SUBSET_ROWS_PER_ROUND, most), known=known
+        )
+        m.add_subset_row_cuts(cuts)
+        return bool(cuts)
+
+    def _add_capacity_cuts(self, primal: np.ndarray) -> bool:
         """Separate rounded capacity cuts on the LP solution ``primal``; whether any was added.
 
         Every node separates once the root has found a cut; when the root's LPs violated none,

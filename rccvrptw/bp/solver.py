@@ -166,6 +166,7 @@ def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -
         stop_reason=search.stop_reason,
         peak_memory_mb=peak_memory_mb(),
         cuts=len(m.cuts),
+        subset_row_cuts=len(m.subset_rows),
         arcs_fixed=search.arcs_fixed,
         arcs=int(m.base_allowed.sum()),
         ng_size=m.ng_size,

@@ -18,6 +18,7 @@ __all__ = ["register", "run"]
 #: Branch-and-price components a ``--no-…`` flag switches off: option name -> help.
 _COMPONENT_SWITCHES = {
     "capacity_cuts": "do not add rounded capacity cuts to the master",
+    "subset_row_cuts": "do not add subset-row cuts to the master",
     "completion_bounds": "keep every pricing label (no completion bounds)",
     "arc_fixing": "keep every arc after the root (no reduced-cost fixing)",
     "diving": "no dive for a plan after the root",

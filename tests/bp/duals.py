@@ -57,9 +57,11 @@ def price(
     bounded: bool = False,
     threshold: float = 0.0,
     useful: np.ndarray = NOT_RECORDED,
+    subset_rows: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> tuple:  # type: ignore[type-arg]
     """The labelling on every arc with ``duals`` (full ng memory: elementary), up to 50 routes;
-    ``bounded`` with the master's completion bounds."""
+    ``bounded`` with the master's completion bounds; ``subset_rows`` the subset-row arguments
+    ``(visit, memory, price)`` (none: zero-width)."""
     from rccvrptw.bp.costs import route_costs
     from rccvrptw.bp.master import load_unit, longest_route
     from rccvrptw.bp.pricing import ng_neighbourhoods, price_routes
@@ -70,8 +72,10 @@ def price(
     np.fill_diagonal(allowed, False)
     tab = tables(data, "worst")
     longest = longest_route(data.demand[1:], duals.capacity) if bounded else 0
+    if subset_rows is None:
+        subset_rows = (np.zeros((n + 1, 0), dtype=np.uint64), np.zeros((n + 1, 0), dtype=np.uint64), np.zeros(0))
     return price_routes(  # type: ignore[no-any-return]
         tab, route_costs(data), duals.capacity, duals.prices, duals.thresholds, duals.penalties, allowed,
         ng_neighbourhoods(tab.deviated, n), exact, 50, max_labels, math.inf, longest,
-        load_unit(data.demand[1:], duals.capacity), threshold, useful,
+        load_unit(data.demand[1:], duals.capacity), threshold, useful, *subset_rows,
     )  # fmt: skip

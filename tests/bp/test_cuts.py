@@ -296,6 +296,7 @@ def test_arc_prices_give_highs_reduced_costs() -> None:
     fleet = duals[m.n : m.n + len(m.caps)]
     for c, route in enumerate(m.routes):
         collected = sum(prices[a, b] for a, b in itertools.pairwise((0, *route)))
+        collected += sum(cut.coefficient(route) * duals[row] for cut, row in zip(m.subset_rows, m.subset_row_rows))
         rows = m.fleet_coefficients(route)
         assert col_dual[c] == pytest.approx(m.costs[c] - collected - sum(fleet[t] for t in rows), abs=1e-6)
 

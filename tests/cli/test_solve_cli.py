@@ -110,7 +110,8 @@ def test_component_switches_reach_branch_and_price(capsys: pytest.CaptureFixture
     base = ["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "bp", "--quiet"]
     assert main(base) == 0
     first = capsys.readouterr().out
-    assert main([*base, "--no-capacity-cuts", "--no-completion-bounds", "--no-arc-fixing", "--no-diving"]) == 0
+    off = ["--no-capacity-cuts", "--no-subset-row-cuts", "--no-completion-bounds", "--no-arc-fixing", "--no-diving"]
+    assert main([*base, *off]) == 0
     assert capsys.readouterr().out.split()[:2] == first.split()[:2] == ["optimal", "256.1956"]
 
 
@@ -227,3 +228,24 @@ def test_default_method_proves_with_branch_and_price(capsys: pytest.CaptureFixtu
     assert main(["solve", RC2074, "--vehicles", "6", "--capacity", "10"]) == 0
     text = capsys.readouterr().out
     assert "method     bp" in text and "status     optimal" in text and "auto chose branch-and-price" in text
+
+
+def test_subset_row_switch_reaches_branch_and_price() -> None:
+    """--no-subset-row-cuts reaches ``BpParams`` (and does not apply to other methods)."""
+    from unittest.mock import patch
+
+    import rccvrptw.bp.solver as bp_solver
+
+    seen: list[object] = []
+    real = bp_solver.BranchAndPrice
+
+    def spy(data: object, params: object, *args: object, **kwargs: object) -> object:
+        seen.append(params)
+        return real(data, params, *args, **kwargs)  # type: ignore[arg-type]
+
+    base = ["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "bp", "--quiet"]
+    with patch.object(bp_solver, "BranchAndPrice", spy):
+        assert main([*base, "--no-subset-row-cuts"]) == 0
+        assert main(base) == 0
+    assert [p.subset_row_cuts for p in seen] == [False, True]  # type: ignore[attr-defined]
+    assert main(["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "hgs", "--no-subset-row-cuts"]) == 2
