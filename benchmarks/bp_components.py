@@ -1,4 +1,4 @@
-"""Ablation of branch-and-price's components (issue 14): cuts, completion bounds, arc fixing, diving.
+"""Ablation of branch-and-price's components (issue 14): cuts, subset-row cuts, completion bounds, arc fixing, diving.
 
 Runs ``solve(data, "bp", time_limit=S, **switches)`` on each instance with every component on,
 then with each one off in turn (or only with all on: ``on``), one run after another in this
@@ -6,9 +6,10 @@ process, and prints one CSV row per run::
 
     python benchmarks/bp_components.py rc2 rc_206.2,rc_204.1 [TIME_LIMIT] [on]
     python benchmarks/bp_components.py vrplib PATH/CMT1.vrp:5 [TIME_LIMIT] [on]
-    python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on]
+    python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on | COMPONENT,...]
 
-(``rc2``: Potvin–Bengio with K = 6, c = 10, ε = 0; ``vrplib``: ``path:vehicles``; ``solomon``:
+(a list of components switches off only those, in turn, after the run with every one on;
+``rc2``: Potvin–Bengio with K = 6, c = 10, ε = 0; ``vrplib``: ``path:vehicles``; ``solomon``:
 the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) Times are whole
 solves, the default warm start included (HGS from 50 customers on: its plan varies with the
 machine's load, so compare runs of one invocation).
@@ -44,7 +45,14 @@ def _instances(kind: str, names: list[str]) -> list[ProblemData]:
 def main() -> None:
     kind, names = sys.argv[1], sys.argv[2].split(",")
     limit = float(sys.argv[3]) if len(sys.argv) > 3 else 600.0
-    offs = [None] if sys.argv[4:] == ["on"] else [None, *COMPONENTS]
+    if sys.argv[4:] == ["on"]:
+        offs: list[str | None] = [None]
+    else:
+        chosen = sys.argv[4].split(",") if len(sys.argv) > 4 else list(COMPONENTS)
+        unknown = sorted(set(chosen) - set(COMPONENTS))
+        if unknown:
+            raise SystemExit(f"unknown components {unknown}: {', '.join(COMPONENTS)}")
+        offs = [None, *chosen]
     print(
         "instance,off,status,objective,bound,root_bound,root_time_s,nodes,cuts,subset_row_cuts,arcs_fixed,"
         "warm_start_objective,runtime_s"

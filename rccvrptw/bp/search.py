@@ -249,6 +249,9 @@ class BranchAndPrice:
             m.routes, values, m.n, max_cuts=min(MAX_SUBSET_ROWS_PER_ROUND, most), known=known
         )
         m.add_subset_row_cuts(cuts)
+        if cuts:
+            total = len(m.subset_rows)
+            log.debug("bp: %d subset-row cuts added (%d in all) at %.2f s", len(cuts), total, self.elapsed())
         return bool(cuts)
 
     def _add_capacity_cuts(self, primal: np.ndarray) -> bool:

@@ -313,10 +313,12 @@ def test_arc_fixing_at_any_gap_keeps_the_optimum(data: ProblemData) -> None:
 
 
 def test_arc_fixing_removes_arcs_and_keeps_the_optimum() -> None:
-    """From the optimal plan as the start, fixing removes arcs on the cut instance; same optimum."""
+    """From the optimal plan as the start, fixing removes arcs on the cut instance; same optimum
+    (without subset-row cuts: with them the root LP is the optimum, and no gap is left to fix by)."""
     data = _cut_instance()
     exact = solve_enumerate(data)
+    params = BpParams(mip_heuristic_time=0.0, subset_row_cuts=False)
     with patch.object(search_module, "FIXING_GAP", math.inf):
-        res = solve_bp(data, BpParams(mip_heuristic_time=0.0), time_limit=60, initial_solution=exact.solution)
+        res = solve_bp(data, params, time_limit=60, initial_solution=exact.solution)
     assert isinstance(res.info, BpInfo) and res.info.arcs_fixed > 0
     _same_optimum(exact, res)
