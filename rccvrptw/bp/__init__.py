@@ -28,6 +28,11 @@ its nominal time, and the dominance allows for the idle time and duration it may
 cost. The LP bound with ng-routes is valid; an
 integer solution uses only elementary routes (a repeated customer would cover its row twice).
 
+Cuts: rounded capacity cuts (:mod:`rccvrptw.bp.cuts`, robust: priced on arcs) and
+limited-memory subset-row cuts (:mod:`rccvrptw.bp.subset_row`, ``≤ 1`` rows with duals
+``σ ≤ 0``, priced through a state per cut in the labels) are added whenever a node's column
+generation converges.
+
 Branching (:mod:`rccvrptw.bp.search`): first on the number of routes ``Σ λ`` when
 fractional, then on the arc flow ``x_ij = Σ_r λ_r [i→j ∈ r]`` closest to ½ (depot arcs
 included): the "0" child forbids the arc, the "1" child forbids every other arc out of ``i``

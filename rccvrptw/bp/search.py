@@ -48,6 +48,9 @@ MAX_CUTS_PER_ROUND, MAX_CUTS_FACTOR = 20, 5
 #: Subset-row cuts per separation round at most, and in all at most this factor times ``n``
 #: (and :data:`~rccvrptw.bp.master.MAX_SUBSET_ROWS`).
 MAX_SUBSET_ROWS_PER_ROUND, MAX_SUBSET_ROWS_FACTOR = 20, 2
+#: A node stops separating subset-row cuts once a round of them raised its LP value by at
+#: most this fraction (of ``max(1, |value|)``): the bound has tailed off.
+SUBSET_ROW_TAILING = 1e-6
 #: Arc fixing is tried when the incumbent is within this fraction of the root LP, with at most
 #: this share of the time left (or these seconds without a time limit).
 FIXING_GAP, FIXING_SHARE, FIXING_SECONDS = 0.02, 0.1, 60.0
@@ -195,6 +198,7 @@ class BranchAndPrice:
         allowed = m.set_node(node.forbidden, node.count_lo, node.count_hi)
         bound = node.bound
         k_node = min(node.count_hi, m.K)
+        before_cuts = -math.inf  # the converged LP value when subset-row cuts were last added here
         while True:
             if time.perf_counter() >= self.deadline:
                 return _NodeOutcome(bound, False)
@@ -214,8 +218,12 @@ class BranchAndPrice:
                     return _NodeOutcome(bound, False)
             if exact.routes and m.add_routes(exact.routes, exact.costs):
                 continue
-            if exact.status == STATUS_COMPLETE and self._add_cuts(primal):
-                continue
+            if exact.status == STATUS_COMPLETE and self._add_capacity_cuts(primal):
+                continue  # robust cuts first
+            if exact.status == STATUS_COMPLETE and value > before_cuts + self._tail(value):  # noqa: SIM102
+                if self._add_subset_row_cuts(primal):
+                    before_cuts = value
+                    continue
             at_root = self.nodes == 1 and not self.diving
             if exact.status == STATUS_COMPLETE and at_root and exact.min_reduced_cost >= -REDUCED_COST_TOL:
                 self.root_duals = (value, duals.copy(), allowed.copy())
@@ -229,15 +237,18 @@ class BranchAndPrice:
                 return _NodeOutcome(bound, True, primal[n:], art, exact=False, count_artificial=extra)
             return _NodeOutcome(bound, True, primal[n:], art, count_artificial=extra)
 
-    def _add_cuts(self, primal: np.ndarray) -> bool:
-        """Separate cuts on the converged LP solution ``primal``: rounded capacity cuts, and when
-        none is violated, subset-row cuts; whether any was added."""
-        return self._add_capacity_cuts(primal) or self._add_subset_row_cuts(primal)
+    @staticmethod
+    def _tail(value: float) -> float:
+        """Least LP gain of a round of subset-row cuts for the node to separate more."""
+        return SUBSET_ROW_TAILING * max(1.0, abs(value))
 
     def _add_subset_row_cuts(self, primal: np.ndarray) -> bool:
         """Separate subset-row cuts on the LP solution ``primal``; whether any was added.
 
-        As for the capacity cuts, the tree looks for them only when the root found some.
+        Called once a node's column generation has converged and no capacity cut is violated,
+        and again only while each round raises the node's LP value by more than
+        :data:`SUBSET_ROW_TAILING` (relative). As for the capacity cuts, the tree looks for
+        them only when the root found some.
         """
         m = self.master
         most = min(MAX_SUBSET_ROWS, MAX_SUBSET_ROWS_FACTOR * m.n) - len(m.subset_rows)

@@ -413,3 +413,25 @@ def test_limits_of_the_separation() -> None:
 def test_switch_must_be_a_boolean() -> None:
     with pytest.raises(InputError, match="subset_row_cuts"):
         BpParams(subset_row_cuts=1)  # type: ignore[arg-type]
+
+
+def test_a_round_without_gain_ends_the_separation() -> None:
+    """Once a round of subset-row cuts leaves a node's LP value where it was (here: cuts the LP
+    solution does not violate), the node separates no more."""
+    search = BranchAndPrice(_cut_instance(), BpParams(mip_heuristic_time=0.0, capacity_cuts=False), math.inf, None)
+    m = search.master
+    triples = iter(itertools.combinations(range(1, m.n + 1), 3))
+    calls: list[int] = []
+
+    def unviolated(routes, values, n, *, max_cuts, known):  # type: ignore[no-untyped-def]
+        calls.append(len(m.subset_rows))
+        for s in triples:
+            cut = SubsetRowCut(s, frozenset(s))  # type: ignore[arg-type]
+            if sum(v * cut.coefficient(r) for r, v in zip(routes, values, strict=True)) < 1.0 - 1e-6:
+                return [cut]
+        return []
+
+    search.nodes = 1
+    with patch.object(search_module, "separate_subset_row_cuts", unviolated):
+        out = search.column_generation(_Node(-math.inf, 0, frozenset(), 0, m.K))
+    assert out.solved and calls == [0] and len(m.subset_rows) == 1
