@@ -54,7 +54,9 @@ class BpParams:
         Separate limited-memory subset-row cuts on three customers
         (:mod:`rccvrptw.bp.subset_row`) whenever a node's column generation converges and no
         capacity cut is violated; the labelling then carries a state per cut with a
-        non-zero dual.
+        non-zero dual. On by default: the root bound was never lower with them, and they
+        closed the root gaps of CMT1 and rc_204.1 and let Solomon RC101 finish in 120 s
+        (``docs/formulations.md``); the root takes longer (R103's 3.5 times).
     completion_bounds
         Drop labels of the exact and heuristic pricing that no completion can make negative,
         by :func:`rccvrptw.bp.pricing.completion_bounds` (the seed's objective with integral
