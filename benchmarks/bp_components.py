@@ -7,7 +7,7 @@ prints one CSV row per run (``changed``: ``-name`` off, ``+name`` on)::
 
     python benchmarks/bp_components.py rc2 rc_206.2,rc_204.1 [TIME_LIMIT] [on]
     python benchmarks/bp_components.py vrplib PATH/CMT1.vrp:5 [TIME_LIMIT] [on]
-    python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on | COMPONENT]
+    python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on | COMPONENT,...]
 
 (``rc2``: Potvin–Bengio with K = 6, c = 10, ε = 0; ``vrplib``: ``path:vehicles``; ``solomon``:
 the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) Times are whole
@@ -44,15 +44,17 @@ def _instances(kind: str, names: list[str]) -> list[ProblemData]:
 def main() -> None:
     kind, names = sys.argv[1], sys.argv[2].split(",")
     limit = float(sys.argv[3]) if len(sys.argv) > 3 else 600.0
-    # "on": the defaults only; "NAME": the defaults, then NAME switched; else each switched in turn
+    # "on": the defaults only; "NAME,...": the defaults, then each NAME switched; else each component
     which = sys.argv[4] if len(sys.argv) > 4 else ""
-    if which not in ("", "on", *COMPONENTS):
-        raise SystemExit(f"unknown component {which!r}: on or one of {', '.join(COMPONENTS)}")
-    flips = [None] if which == "on" else [None, which] if which else [None, *COMPONENTS]
+    chosen = [] if which == "on" else which.split(",") if which else list(COMPONENTS)
+    unknown = sorted(set(chosen) - set(COMPONENTS))
+    if unknown:
+        raise SystemExit(f"unknown components {unknown}: on or some of {', '.join(COMPONENTS)}")
+    flips: list[str | None] = [None, *chosen]
     defaults = BpParams()
     print(
-        "instance,changed,status,objective,bound,root_bound,nodes,cuts,arcs_fixed,routes_enumerated,"
-        "warm_start_objective,runtime_s"
+        "instance,changed,status,objective,bound,root_bound,root_time_s,nodes,cuts,subset_row_cuts,arcs_fixed,"
+        "routes_enumerated,warm_start_objective,runtime_s"
     )
     for data in _instances(kind, names):
         for flip in flips:
@@ -61,8 +63,9 @@ def main() -> None:
             info = r.info
             changed = "none" if flip is None else ("+" if switches[flip] else "-") + flip
             print(
-                f"{data.name},{changed},{r.status},{r.objective},{r.bound},{info.root_bound},{info.nodes},"
-                f"{info.cuts},{info.arcs_fixed},{info.routes_enumerated},{info.warm_start_objective},{r.runtime_s:.2f}",
+                f"{data.name},{changed},{r.status},{r.objective},{r.bound},{info.root_bound},{info.root_time_s},"
+                f"{info.nodes},{info.cuts},{info.subset_row_cuts},{info.arcs_fixed},{info.routes_enumerated},"
+                f"{info.warm_start_objective},{r.runtime_s:.2f}",
                 flush=True,
             )
 

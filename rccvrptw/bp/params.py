@@ -10,7 +10,7 @@ from rccvrptw.errors import InputError
 __all__ = ["COMPONENTS", "BpInfo", "BpParams"]
 
 #: The switchable components of the search (boolean fields of :class:`BpParams`).
-COMPONENTS = ("capacity_cuts", "completion_bounds", "arc_fixing", "diving", "route_enumeration")
+COMPONENTS = ("capacity_cuts", "subset_row_cuts", "completion_bounds", "arc_fixing", "diving", "route_enumeration")
 
 
 def _is_int(value: object) -> bool:
@@ -53,6 +53,13 @@ class BpParams:
     capacity_cuts
         Separate rounded capacity cuts (:mod:`rccvrptw.bp.cuts`) whenever a node's column
         generation converges, and add them to the master for the rest of the search.
+    subset_row_cuts
+        Separate limited-memory subset-row cuts on three customers
+        (:mod:`rccvrptw.bp.subset_row`) whenever a node's column generation converges and no
+        capacity cut is violated; the labelling then carries a state per cut with a
+        non-zero dual. On by default: the root bound was never lower with them, and they
+        closed the root gaps of CMT1 and rc_204.1 and let Solomon RC101 finish in 120 s
+        (``docs/formulations.md``); the root takes longer (R103's 3.5 times).
     completion_bounds
         Drop labels of the exact and heuristic pricing that no completion can make negative,
         by :func:`rccvrptw.bp.pricing.completion_bounds` (the seed's objective with integral
@@ -90,6 +97,7 @@ class BpParams:
     strong_branching_iterations: int = 0
     memory_limit: float | None = None
     capacity_cuts: bool = True
+    subset_row_cuts: bool = True
     completion_bounds: bool = True
     arc_fixing: bool = True
     diving: bool = True
@@ -158,6 +166,8 @@ class BpInfo:
         The process's peak resident memory at the end of the search.
     cuts
         Rounded capacity cuts added to the master (:mod:`rccvrptw.bp.cuts`).
+    subset_row_cuts
+        Subset-row cuts added to the master (:mod:`rccvrptw.bp.subset_row`).
     arcs_fixed
         Arcs removed at the root by reduced-cost fixing (``BpParams.arc_fixing``).
     routes_enumerated
@@ -186,6 +196,7 @@ class BpInfo:
     stop_reason: str = "optimal"
     peak_memory_mb: float = 0.0
     cuts: int = 0
+    subset_row_cuts: int = 0
     arcs_fixed: int = 0
     routes_enumerated: int = 0
     warm_start: str = "none"

@@ -9,6 +9,10 @@ the set-partitioning MIP over that list (``Master.solve_pool`` in ``rccvrptw.bp.
 finds the optimum or shows that the incumbent is optimal (Baldacci, Christofides & Mingozzi
 2008).
 
+The reduced costs leave out the subset-row cuts' duals (:mod:`rccvrptw.bp.subset_row`): they
+are ``≤ 0`` on ``≤ 1`` rows, so a route's reduced cost without them is no larger, and the list
+(and the sum of its reduced costs in a plan) is only longer for it.
+
 The labelling is the exact one of :mod:`rccvrptw.bp.pricing` restricted to elementary routes,
 for the seed's objective, with its completion bounds, and with a weaker dominance: a label
 ``A`` at node ``v`` dominates ``B`` only when both visited **the same customers** and ``A``
@@ -75,7 +79,7 @@ def enumerate_routes(  # type: ignore[no-untyped-def]
     n = tab.base.shape[0] - 1
     words = n // 64 + 1
     width = tab.layers + 1
-    node, parent, leaves, noms, loads, cs, lats, alive, mem = _new_labels(1024, width, words)
+    node, parent, leaves, noms, loads, cs, lats, alive, mem, srcs = _new_labels(1024, width, words, 0)
     keys = np.empty(1024, dtype=np.uint64)  # per label: the Zobrist key of its customer set
     chain = np.empty(1024, dtype=np.int64)  # per label: the next label in its hash bucket
     heads = np.full(1 << 12, -1, dtype=np.int64)
@@ -129,8 +133,8 @@ def enumerate_routes(  # type: ignore[no-untyped-def]
                 status = STATUS_LABEL_LIMIT
                 break
             if count >= node.shape[0]:
-                node, parent, leaves, noms, loads, cs, lats, alive, mem = _grow_labels(
-                    node, parent, leaves, noms, loads, cs, lats, alive, mem, count
+                node, parent, leaves, noms, loads, cs, lats, alive, mem, srcs = _grow_labels(
+                    node, parent, leaves, noms, loads, cs, lats, alive, mem, srcs, count
                 )
                 keys, chain = _grow(keys, node.shape[0]), _grow(chain, node.shape[0])
             lab = count

@@ -23,9 +23,10 @@ import numpy as np
 
 from rccvrptw.bp.costs import plan_upper_bound
 from rccvrptw.bp.cuts import separate_capacity_cuts
-from rccvrptw.bp.master import REDUCED_COST_TOL, Master, PoolMip
+from rccvrptw.bp.master import MAX_SUBSET_ROWS, REDUCED_COST_TOL, Master, PoolMip
 from rccvrptw.bp.params import BpParams
 from rccvrptw.bp.pricing import STATUS_COMPLETE
+from rccvrptw.bp.subset_row import separate_subset_row_cuts
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, evaluate
 from rccvrptw.problem import ProblemData
@@ -44,6 +45,12 @@ ABSOLUTE_GAP = 1e-9
 _MIN_GAIN, _MAX_GAIN = 1e-6, 1e12
 #: Cuts added per separation round at most, and in all at most this factor times ``n``.
 MAX_CUTS_PER_ROUND, MAX_CUTS_FACTOR = 20, 5
+#: Subset-row cuts per separation round at most, and in all at most this factor times ``n``
+#: (and :data:`~rccvrptw.bp.master.MAX_SUBSET_ROWS`).
+MAX_SUBSET_ROWS_PER_ROUND, MAX_SUBSET_ROWS_FACTOR = 20, 2
+#: A node stops separating subset-row cuts once a round of them raised its LP value by at
+#: most this fraction (of ``max(1, |value|)``): the bound has tailed off.
+SUBSET_ROW_TAILING = 1e-6
 #: Arc fixing is tried when the incumbent is within this fraction of the root LP, with at most
 #: this share of the time left (or these seconds without a time limit).
 FIXING_GAP, FIXING_SHARE, FIXING_SECONDS = 0.02, 0.1, 60.0
@@ -199,6 +206,7 @@ class BranchAndPrice:
         allowed = m.set_node(node.forbidden, node.count_lo, node.count_hi)
         bound = node.bound
         k_node = min(node.count_hi, m.K)
+        before_cuts = -math.inf  # the converged LP value when subset-row cuts were last added here
         while True:
             if time.perf_counter() >= self.deadline:
                 return _NodeOutcome(bound, False)
@@ -218,8 +226,12 @@ class BranchAndPrice:
                     return _NodeOutcome(bound, False)
             if exact.routes and m.add_routes(exact.routes, exact.costs):
                 continue
-            if exact.status == STATUS_COMPLETE and self._add_cuts(primal):
-                continue
+            if exact.status == STATUS_COMPLETE and self._add_capacity_cuts(primal):
+                continue  # robust cuts first
+            if exact.status == STATUS_COMPLETE and value > before_cuts + self._tail(value):  # noqa: SIM102
+                if self._add_subset_row_cuts(primal):
+                    before_cuts = value
+                    continue
             at_root = self.nodes == 1 and not self.diving
             if exact.status == STATUS_COMPLETE and at_root and exact.min_reduced_cost >= -REDUCED_COST_TOL:
                 self.root_duals = (value, duals.copy(), allowed.copy())
@@ -233,7 +245,35 @@ class BranchAndPrice:
                 return _NodeOutcome(bound, True, primal[n:], art, exact=False, count_artificial=extra)
             return _NodeOutcome(bound, True, primal[n:], art, count_artificial=extra)
 
-    def _add_cuts(self, primal: np.ndarray) -> bool:
+    @staticmethod
+    def _tail(value: float) -> float:
+        """Least LP gain of a round of subset-row cuts for the node to separate more."""
+        return SUBSET_ROW_TAILING * max(1.0, abs(value))
+
+    def _add_subset_row_cuts(self, primal: np.ndarray) -> bool:
+        """Separate subset-row cuts on the LP solution ``primal``; whether any was added.
+
+        Called once a node's column generation has converged and no capacity cut is violated,
+        and again only while each round raises the node's LP value by more than
+        :data:`SUBSET_ROW_TAILING` (relative). As for the capacity cuts, the tree looks for
+        them only when the root found some.
+        """
+        m = self.master
+        most = min(MAX_SUBSET_ROWS, MAX_SUBSET_ROWS_FACTOR * m.n) - len(m.subset_rows)
+        if not self.params.subset_row_cuts or most <= 0 or (self.nodes > 1 and not m.subset_rows):
+            return False
+        known = frozenset(c.customers for c in m.subset_rows)
+        values = primal[m.artificials :]
+        cuts = separate_subset_row_cuts(
+            m.routes, values, m.n, max_cuts=min(MAX_SUBSET_ROWS_PER_ROUND, most), known=known
+        )
+        m.add_subset_row_cuts(cuts)
+        if cuts:
+            total = len(m.subset_rows)
+            log.debug("bp: %d subset-row cuts added (%d in all) at %.2f s", len(cuts), total, self.elapsed())
+        return bool(cuts)
+
+    def _add_capacity_cuts(self, primal: np.ndarray) -> bool:
         """Separate rounded capacity cuts on the LP solution ``primal``; whether any was added.
 
         Every node separates once the root has found a cut; when the root's LPs violated none,

@@ -297,6 +297,7 @@ def test_arc_prices_give_highs_reduced_costs() -> None:
     fleet = duals[m.n : m.n + len(m.caps)]
     for c, route in enumerate(m.routes):
         collected = sum(prices[a, b] for a, b in itertools.pairwise((0, *route)))
+        collected += sum(cut.coefficient(route) * duals[row] for cut, row in zip(m.subset_rows, m.subset_row_rows))
         rows = m.fleet_coefficients(route)
         assert col_dual[c] == pytest.approx(m.costs[c] - collected - sum(fleet[t] for t in rows), abs=1e-6)
 
@@ -313,10 +314,12 @@ def test_arc_fixing_at_any_gap_keeps_the_optimum(data: ProblemData) -> None:
 
 
 def test_arc_fixing_removes_arcs_and_keeps_the_optimum() -> None:
-    """From the optimal plan as the start, fixing removes arcs on the cut instance; same optimum."""
+    """From the optimal plan as the start, fixing removes arcs on the cut instance; same optimum
+    (without subset-row cuts: with them the root LP is the optimum, and no gap is left to fix by)."""
     data = _cut_instance()
     exact = solve_enumerate(data)
+    params = BpParams(mip_heuristic_time=0.0, subset_row_cuts=False)
     with patch.object(search_module, "FIXING_GAP", math.inf):
-        res = solve_bp(data, BpParams(mip_heuristic_time=0.0), time_limit=60, initial_solution=exact.solution)
+        res = solve_bp(data, params, time_limit=60, initial_solution=exact.solution)
     assert isinstance(res.info, BpInfo) and res.info.arcs_fixed > 0
     _same_optimum(exact, res)

@@ -161,7 +161,9 @@ def test_enumeration_closes_the_search() -> None:
     there, where the search without it branches (the cut instance: its root LP is fractional)."""
     data = _cut_instance()
     exact = solve_enumerate(data)
-    params = BpParams(mip_heuristic_time=0.0, diving=False, arc_fixing=False, route_enumeration=True)
+    params = BpParams(
+        mip_heuristic_time=0.0, diving=False, arc_fixing=False, subset_row_cuts=False, route_enumeration=True
+    )
     with patch.object(search_module, "ENUMERATION_GAP", math.inf):
         res = solve_bp(data, params, time_limit=60, initial_solution=exact.solution)
         off = solve_bp(data, replace(params, route_enumeration=False), time_limit=60, initial_solution=exact.solution)
