@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
-from itertools import pairwise
+from collections.abc import Iterator
+from itertools import pairwise, permutations
 from typing import NamedTuple
 
 import numpy as np
 
+from rccvrptw.evaluate import RouteSchedule, evaluate_route
 from rccvrptw.problem import ProblemData
 from rccvrptw.schedule import TOLERANCE
 
@@ -27,6 +29,24 @@ class Duals(NamedTuple):
         """``cost`` less the prices collected along ``0 → route``, plus the fleet rows' penalty."""
         rc = cost - sum(float(self.prices[a, b]) for a, b in pairwise((0, *route)))
         return rc + sum(p for t, p in zip(self.thresholds, self.penalties) if load > t + TOLERANCE)
+
+
+def feasible_routes(
+    data: ProblemData, capacity: float | None = None
+) -> Iterator[tuple[tuple[int, ...], RouteSchedule]]:
+    """Every elementary route within the windows, the return and ``capacity`` (default the
+    largest vehicle's), with its schedule from the evaluator (leaving the depot at 0)."""
+    cap = float(data.capacity.max()) if capacity is None else capacity
+    n = data.num_customers
+    for size in range(1, n + 1):
+        for route in permutations(range(1, n + 1), size):
+            sched = evaluate_route(data, route, capacity=cap, departure=0.0)
+            if (
+                sched.load <= cap + TOLERANCE
+                and not np.any(sched.violation > TOLERANCE)
+                and sched.return_violation <= TOLERANCE
+            ):
+                yield route, sched
 
 
 def random_duals(data: ProblemData, seed: int, cuts: int = 2) -> Duals:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 
@@ -18,8 +17,8 @@ from rccvrptw.construct import construct
 from rccvrptw.enumeration import solve_enumerate
 from rccvrptw.evaluate import evaluate_route
 from rccvrptw.result import Result
-from rccvrptw.schedule import TOLERANCE, route_latency, tables
-from tests.bp.duals import Duals, price, random_duals
+from rccvrptw.schedule import route_latency, tables
+from tests.bp.duals import Duals, feasible_routes, price, random_duals
 from tests.conftest import PB_DIR
 from tests.strategies import tiny_instances
 
@@ -80,18 +79,8 @@ def test_small_ng_and_no_heuristic_equals_enumeration(data: ProblemData, ng: int
 
 def _brute_force_min(data: ProblemData, duals: Duals) -> float:
     """Least reduced cost over every elementary feasible route, by enumeration of sequences."""
-    n = data.num_customers
-    cap = float(data.capacity.max())
-    best = math.inf
-    for size in range(1, n + 1):
-        for seq in itertools.permutations(range(1, n + 1), size):
-            sched = evaluate_route(data, seq, capacity=cap)
-            if sched.load > cap + TOLERANCE or np.any(sched.violation > TOLERANCE):
-                continue
-            if sched.return_violation > TOLERANCE:
-                continue
-            best = min(best, duals.reduced_cost(sched.latency, seq, sched.load))
-    return best
+    routes = feasible_routes(data)
+    return min((duals.reduced_cost(sched.latency, seq, sched.load) for seq, sched in routes), default=math.inf)
 
 
 def _price(

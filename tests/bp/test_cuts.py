@@ -20,10 +20,9 @@ from rccvrptw.bp.params import COMPONENTS
 from rccvrptw.bp.pricing import STATUS_COMPLETE, completion_bounds
 from rccvrptw.bp.search import BranchAndPrice, _Node
 from rccvrptw.enumeration import solve_enumerate
-from rccvrptw.evaluate import evaluate_route
 from rccvrptw.schedule import TOLERANCE, tables
 from rccvrptw.schedule_jit import advance, depart
-from tests.bp.duals import price, random_duals
+from tests.bp.duals import feasible_routes, price, random_duals
 from tests.bp.test_bp import _same_optimum
 from tests.conftest import PB_DIR
 from tests.strategies import tiny_instances
@@ -121,17 +120,9 @@ def test_arcs_left_unmarked_carry_no_route_below_the_threshold(
     useful = np.zeros((n + 1, n + 1), dtype=np.bool_)
     status, *_ = price(data, duals, bounded=bounded, threshold=threshold, useful=useful)
     assert status == STATUS_COMPLETE
-    for size in range(1, n + 1):
-        for route in itertools.permutations(range(1, n + 1), size):
-            sched = evaluate_route(data, route, capacity=cap)
-            if (
-                sched.load > cap + TOLERANCE
-                or np.any(sched.violation > TOLERANCE)
-                or sched.return_violation > TOLERANCE
-            ):
-                continue
-            if duals.reduced_cost(sched.latency, route, sched.load) < threshold - 1e-7:
-                assert all(useful[a, b] for a, b in itertools.pairwise((0, *route, 0))), route
+    for route, sched in feasible_routes(data, cap):
+        if duals.reduced_cost(sched.latency, route, sched.load) < threshold - 1e-7:
+            assert all(useful[a, b] for a, b in itertools.pairwise((0, *route, 0))), route
 
 
 @st.composite

@@ -3,7 +3,6 @@ evaluator, exact pricing against brute force, the seed's figures unchanged, refu
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
@@ -19,7 +18,7 @@ from rccvrptw.evaluate import evaluate_route, route_objective
 from rccvrptw.objective import TERMS, Objective
 from rccvrptw.schedule import TOLERANCE, tables
 from rccvrptw.testing import WINDOWS, instances
-from tests.bp.duals import Duals, price, random_duals
+from tests.bp.duals import Duals, feasible_routes, price, random_duals
 from tests.conftest import PB_DIR
 from tests.test_enumeration import _all_plans
 from tests.test_objective import binding_limit
@@ -114,18 +113,8 @@ def test_column_cost_is_the_route_objective(case: tuple[rc.ProblemData, tuple[in
 
 def _brute_force_min(data: rc.ProblemData, duals: Duals) -> float:
     """Least reduced cost over every elementary feasible route, costs from the evaluator."""
-    n = data.num_customers
-    cap = float(data.capacity.max())
-    best = math.inf
-    for size in range(1, n + 1):
-        for seq in itertools.permutations(range(1, n + 1), size):
-            sched = evaluate_route(data, seq, capacity=cap, departure=0.0)
-            if sched.load > cap + TOLERANCE or np.any(sched.violation > TOLERANCE):
-                continue
-            if sched.return_violation > TOLERANCE:
-                continue
-            best = min(best, duals.reduced_cost(data.objective.combine(sched.terms), seq, sched.load))
-    return best
+    costs = (duals.reduced_cost(data.objective.combine(s.terms), seq, s.load) for seq, s in feasible_routes(data))
+    return min(costs, default=math.inf)
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])

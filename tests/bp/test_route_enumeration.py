@@ -3,7 +3,6 @@ against brute force over every route and against the enumeration solver."""
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import replace
 from unittest.mock import patch
@@ -22,7 +21,7 @@ from rccvrptw.bp.route_enumeration import STATUS_ROUTE_LIMIT, enumerate_routes
 from rccvrptw.enumeration import solve_enumerate
 from rccvrptw.evaluate import evaluate_route
 from rccvrptw.schedule import TOLERANCE, tables
-from tests.bp.duals import Duals, random_duals
+from tests.bp.duals import Duals, feasible_routes, random_duals
 from tests.bp.test_bp import _same_optimum
 from tests.bp.test_cuts import _cut_instance, _reduced_cost_after, capacity_instances
 from tests.strategies import tiny_instances
@@ -41,18 +40,7 @@ def _enumerate(data: ProblemData, duals: Duals, threshold: float, bounded: bool,
 
 def _feasible_routes(data: ProblemData, capacity: float) -> list[tuple[tuple[int, ...], float, float]]:
     """Every elementary route within the windows, the return and ``capacity``: (route, latency, load)."""
-    out = []
-    n = data.num_customers
-    for size in range(1, n + 1):
-        for route in itertools.permutations(range(1, n + 1), size):
-            sched = evaluate_route(data, route, capacity=capacity)
-            if (
-                sched.load <= capacity + TOLERANCE
-                and not np.any(sched.violation > TOLERANCE)
-                and sched.return_violation <= TOLERANCE
-            ):
-                out.append((route, sched.latency, sched.load))
-    return out
+    return [(route, s.latency, s.load) for route, s in feasible_routes(data, capacity)]
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -19,9 +19,8 @@ from rccvrptw.bp.pricing import STATUS_COMPLETE
 from rccvrptw.bp.search import BranchAndPrice, _Node
 from rccvrptw.bp.subset_row import SubsetRowCut, separate_subset_row_cuts, subset_row_coefficient
 from rccvrptw.enumeration import solve_enumerate
-from rccvrptw.evaluate import evaluate_route
-from rccvrptw.schedule import TOLERANCE, tables
-from tests.bp.duals import Duals, price, random_duals
+from rccvrptw.schedule import tables
+from tests.bp.duals import Duals, feasible_routes, price, random_duals
 from tests.bp.test_bp import _same_optimum
 from tests.bp.test_cuts import _cut_instance, capacity_instances
 from tests.bp.test_objective import weighted_instances
@@ -137,18 +136,8 @@ def _kernel_arguments(n: int, cuts: list[Cut]) -> tuple[np.ndarray, np.ndarray, 
 
 def _routes(data: ProblemData, cap: float) -> list[tuple[tuple[int, ...], float, float]]:
     """Every feasible elementary route, its column cost and its load."""
-    n = data.num_customers
     tab, costs = tables(data, "worst"), route_costs(data)
-    out = []
-    for size in range(1, n + 1):
-        for route in itertools.permutations(range(1, n + 1), size):
-            sched = evaluate_route(data, route, capacity=cap)
-            if sched.load > cap + TOLERANCE or np.any(sched.violation > TOLERANCE):
-                continue
-            if sched.return_violation > TOLERANCE:
-                continue
-            out.append((route, route_cost(tab, costs, route, cap), sched.load))
-    return out
+    return [(route, route_cost(tab, costs, route, cap), s.load) for route, s in feasible_routes(data, cap)]
 
 
 def _reduced_cost(duals: Duals, cuts: list[Cut], route: tuple[int, ...], cost: float, load: float) -> float:
