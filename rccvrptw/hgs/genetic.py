@@ -1,7 +1,8 @@
 """The genetic algorithm of the hybrid genetic search (as PyVRP's ``GeneticAlgorithm``).
 
-Each iteration selects two parents by binary tournament, recombines their giant tours by
-order crossover, splits the child into routes and hands it to the search method; the
+Each iteration selects two parents by binary tournament, recombines them (order crossover
+of their giant tours, then split into routes; or SREX, which exchanges whole routes: see
+:mod:`rccvrptw.hgs.crossover`) and hands the child to the search method; the
 result joins the population, and an infeasible one is repaired with some probability by a
 search under boosted penalties. The penalty manager adapts the weights on the way.
 """
@@ -15,12 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rccvrptw.hgs import kernels
+from rccvrptw.hgs.crossover import crossover_for, order_crossover, srex
 from rccvrptw.hgs.instance import SearchInstance
 from rccvrptw.hgs.params import SolveParams
 from rccvrptw.hgs.penalty import PenaltyManager
 from rccvrptw.hgs.population import Individual, Population
-from rccvrptw.hgs.search import SearchMethod, Split, constructed
+from rccvrptw.hgs.search import SearchMethod, Split, constructed, individual
 from rccvrptw.hgs.statistics import IterationRecord, Statistics
 from rccvrptw.methods import StoppingCriterion
 from rccvrptw.schedule import IMPROVEMENT
@@ -93,6 +94,7 @@ class GeneticAlgorithm:
         self.penalty_manager = penalty_manager
         self.search = search
         self.split = Split(inst, params.search.split_load_factor)
+        self.crossover = crossover_for(inst, params.search.crossover)
         self.initial_solutions = list(initial_solutions)
         self._best: Individual | None = None
         self._t0 = time.perf_counter()
@@ -162,17 +164,13 @@ class GeneticAlgorithm:
                 self._educate(self.split(self.rng.permutation(np.arange(1, n + 1, dtype=np.int64)), cost))
 
     def _offspring(self) -> Individual:
-        """Order crossover of two tournament winners, split into routes."""
+        """The crossover of two tournament winners (order crossover then split, or SREX)."""
         p1 = self.population.select(self.rng)
         p2 = self.population.select(self.rng)
-        n = self.inst.num_customers
-        child = np.zeros(n, dtype=np.int64)
-        if n >= 2:
-            a, b = (int(x) for x in self.rng.choice(n, size=2, replace=False))
-            kernels.ox_crossover(p1.giant_tour(), p2.giant_tour(), a, b, child)
-        else:
-            child[:] = p1.giant_tour()
-        return self.split(child, self.penalty_manager.cost_evaluator())
+        cost = self.penalty_manager.cost_evaluator()
+        if self.crossover == "srex":
+            return individual(self.inst, *srex(self.inst, p1, p2, self.rng), cost)
+        return self.split(order_crossover(p1, p2, self.rng), cost)
 
     def _educate(self, ind: Individual) -> Individual:
         """Search, register with the penalty manager, add; repair an infeasible result sometimes."""

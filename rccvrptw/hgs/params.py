@@ -18,9 +18,20 @@ from typing import Any
 from rccvrptw.errors import InputError
 from rccvrptw.hgs.statistics import IterationRecord
 
-__all__ = ["HgsParams", "NeighbourhoodParams", "PenaltyParams", "PopulationParams", "SearchParams", "SolveParams"]
+__all__ = [
+    "CROSSOVERS",
+    "HgsParams",
+    "NeighbourhoodParams",
+    "PenaltyParams",
+    "PopulationParams",
+    "SearchParams",
+    "SolveParams",
+]
 
 _SECTIONS = ("population", "penalty", "neighbourhood", "search")
+
+#: Names of the ``crossover`` option (the operators are in :mod:`rccvrptw.hgs.crossover`).
+CROSSOVERS = ("auto", "ox", "srex")
 
 
 def _check(cond: bool, message: str) -> None:
@@ -155,10 +166,16 @@ class SearchParams:
     constructed
         Individuals of the initial population built by the sequential nearest-feasible
         construction (with random tie-breaking) instead of a random giant tour.
+    crossover
+        ``"ox"`` (order crossover of the giant tours, then split), ``"srex"`` (selective route
+        exchange: whole routes of one parent into the other) or ``"auto"`` (SREX from
+        ``SREX_FROM`` = 200 customers on, order crossover below and with tours), see
+        :mod:`rccvrptw.hgs.crossover`.
     """
 
     split_load_factor: float = 1.5
     constructed: int = 4
+    crossover: str = "auto"
 
     def __post_init__(self) -> None:
         _check(
@@ -166,6 +183,10 @@ class SearchParams:
             f"split_load_factor: must be a finite number >= 1, got {self.split_load_factor}",
         )
         _check(self.constructed >= 0, f"constructed: must be non-negative, got {self.constructed}")
+        _check(
+            self.crossover in CROSSOVERS,
+            f"crossover: must be one of {', '.join(map(repr, CROSSOVERS))}, got {self.crossover!r}",
+        )
 
 
 @dataclass(frozen=True)
@@ -232,7 +253,7 @@ def _check_count(name: str, value: int | None, least: int) -> None:
 class HgsParams:
     """Options of ``solve(data, method="hgs")``; every component field is accepted by its name.
 
-    The fields from ``min_pop_size`` to ``constructed`` are those of :class:`PopulationParams`,
+    The fields from ``min_pop_size`` to ``crossover`` are those of :class:`PopulationParams`,
     :class:`PenaltyParams`, :class:`NeighbourhoodParams` and :class:`SearchParams`.
 
     Parameters
@@ -281,6 +302,7 @@ class HgsParams:
     # SearchParams
     split_load_factor: float = SearchParams.split_load_factor
     constructed: int = SearchParams.constructed
+    crossover: str = SearchParams.crossover
     solve_params: SolveParams | None = None
 
     def __post_init__(self) -> None:

@@ -184,7 +184,10 @@ def test_tour_move_evaluation_is_exact(case: tuple[rc.ProblemData, list[list[lis
     route = st_.routes[r, 1 : length + 1].tolist()
     i = int(rng.integers(0, length + 1))
     j = int(rng.integers(i + 1, length + 2))
-    ins = [int(c) for c in rng.choice([0, *range(1, data.num_customers + 1)], size=int(rng.integers(0, 3)))]
+    # Markers only where the instance has tours: with one trip and no mid-shift start it is
+    # single-wave (``inst.tours is None``), and node 0 is no marker there.
+    nodes = [*([0] if inst.tours is not None else []), *range(1, data.num_customers + 1)]
+    ins = [int(c) for c in rng.choice(nodes, size=int(rng.integers(0, 3)))]
     got = kernels.eval_move(inst, st_, r, i, np.array(ins, dtype=np.int64), j, pen)
     new = route[:i] + ins + route[j - 1 :]
     want = kernels.route_penalised_cost(inst, np.array(new, dtype=np.int64), r, pen)[3]
