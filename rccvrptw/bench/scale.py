@@ -26,7 +26,8 @@ Points and demands depend on ``(seed, n, layout)`` only, windows on ``windows`` 
 window regimes of one ``(n, layout, seed)`` share their customers.
 
 The study (:func:`scale_study`) has two kinds of cases. **HGS**, per instance and HGS seed: one
-run with the largest checkpoint as its time limit and the default parameters, recording the
+run with the largest checkpoint as its time limit and the default parameters (but for the
+``crossover`` option, recorded in its column; one setting per results file), recording the
 best feasible objective at every checkpoint (from the run's anytime profile,
 ``Result.info.improvements``, on the search clock of the time limit), the time to the first
 feasible plan, how far the run overran its time limit, iterations per second, the compile (cache
@@ -75,6 +76,7 @@ __all__ = [
     "SIZES",
     "TIME_TOLERANCE",
     "WINDOWS",
+    "check_resumed",
     "hgs_scale_case",
     "ls_growth",
     "ortools_available",
@@ -113,6 +115,7 @@ SCALE_COLUMNS = (
     "capacity",
     "solver",
     "seed",
+    "crossover",
     "time_limit",
     "status",
     "objective",
@@ -322,7 +325,7 @@ def _local_search_time(data: ProblemData, runs: int, seed: int) -> float:
 
 
 def _hgs_run(
-    n: int, layout: str, windows: str, instance_seed: int, seed: int, time_limit: float, ls_runs: int
+    n: int, layout: str, windows: str, instance_seed: int, seed: int, time_limit: float, ls_runs: int, crossover: str
 ) -> dict[str, Any]:
     """One HGS run: its improvements ``(seconds of search, objective)``, result and measurements."""
     from rccvrptw.hgs import HgsInfo, compile_kernels
@@ -330,7 +333,7 @@ def _hgs_run(
 
     data = scale_instance(n, layout=layout, windows=windows, seed=instance_seed)
     compile_s = compile_kernels()
-    res = solve(data, "hgs", time_limit=time_limit, seed=seed)
+    res = solve(data, "hgs", time_limit=time_limit, seed=seed, crossover=crossover)
     peak = _peak_rss_mb()
     info = res.info
     assert isinstance(info, HgsInfo)
@@ -381,6 +384,28 @@ def _check_checkpoints(checkpoints: Sequence[float]) -> tuple[float, ...]:
     return values
 
 
+def _check_crossover(crossover: str) -> None:
+    from rccvrptw.hgs.params import CROSSOVERS
+
+    if crossover not in CROSSOVERS:
+        raise InputError(f"crossover: must be one of {', '.join(CROSSOVERS)}, got {crossover!r}")
+
+
+def check_resumed(rows: Iterable[dict[str, Any]], crossover: str) -> None:
+    """Raise :class:`~rccvrptw.errors.InputError` when resumed HGS ``rows`` ran another crossover.
+
+    One results file holds one crossover setting (the summary compares the HGS rows of an
+    instance as seeds of one setting). Rows without the column predate the option: order crossover.
+    """
+    found = {str(r.get("crossover") or "ox") for r in rows if r.get("solver") == "hgs"}
+    other = sorted(found - {crossover})
+    if other:
+        raise InputError(
+            f"crossover: the results file holds HGS rows of crossover {', '.join(other)}, not {crossover}; "
+            "give another --output for this setting"
+        )
+
+
 def _instance_columns(n: int, layout: str, windows: str, instance_seed: int) -> dict[str, Any]:
     data_vehicles, capacity = _fleet(n, layout, instance_seed)
     return dict(
@@ -409,6 +434,7 @@ def scale_sweep(
     checkpoints: Sequence[float] = CHECKPOINTS,
     ortools: bool = True,
     ls_runs: int = 3,
+    crossover: str = "auto",
 ) -> list[Case]:
     """The sweep of :func:`scale_study`: per instance, one HGS case per seed, then one OR-Tools case per checkpoint.
 
@@ -416,9 +442,10 @@ def scale_sweep(
     ------
     InputError
         On a size below 2, an unknown layout or window regime, negative seeds, checkpoints that
-        are not positive and increasing, or ``ls_runs`` < 0.
+        are not positive and increasing, ``ls_runs`` < 0, or an unknown ``crossover``.
     """
     cps = _check_checkpoints(checkpoints)
+    _check_crossover(crossover)
     for n in sizes:
         _check_instance(n, LAYOUTS[0], "none", 0)
     for layout in layouts:
@@ -439,8 +466,9 @@ def scale_sweep(
                     spec = (int(n), layout, regime, int(iseed))
                     base = _instance_columns(*spec)
                     for seed in once(seeds):
-                        keys = tuple({**base, "solver": "hgs", "seed": int(seed), "time_limit": c} for c in cps)
-                        args = (base, spec, int(seed), cps, int(ls_runs))
+                        hgs_key = {**base, "solver": "hgs", "seed": int(seed), "crossover": crossover}
+                        keys = tuple({**hgs_key, "time_limit": c} for c in cps)
+                        args = (hgs_key, spec, cps, int(ls_runs))
                         out.append(Case(f"{base['instance']} hgs seed={seed}", hgs_scale_case, args, keys))
                     if ortools:
                         for c in cps:
@@ -461,18 +489,20 @@ def _best_until(improvements: Sequence[tuple[float, float]], until: float) -> fl
 
 
 def hgs_scale_case(
-    base: dict[str, Any],
+    key: dict[str, Any],
     spec: tuple[int, str, str, int],
-    seed: int,
     checkpoints: tuple[float, ...],
     ls_runs: int,
     *,
     done: frozenset[int] = frozenset(),
 ) -> list[dict[str, Any]]:
-    """The rows of one HGS run (time limit = the last checkpoint): one per checkpoint not in ``done``."""
+    """The rows of one HGS run (time limit = the last checkpoint): one per checkpoint not in ``done``.
+
+    ``key`` holds the instance's columns, ``solver``, ``seed`` and ``crossover``.
+    """
     if len(done) == len(checkpoints):
         return []
-    run = _in_fresh_process(_hgs_run, *spec, seed, checkpoints[-1], ls_runs)
+    run = _in_fresh_process(_hgs_run, *spec, key["seed"], checkpoints[-1], ls_runs, key["crossover"])
     feasible_s = run["time_to_feasible_s"]
     common = {
         "runtime_s": run["runtime_s"],
@@ -492,9 +522,7 @@ def hgs_scale_case(
         objective = _best_until(run["improvements"], c)
         rows.append(
             {
-                **base,
-                "solver": "hgs",
-                "seed": seed,
+                **key,
                 "time_limit": c,
                 "status": "no_solution" if objective is None else "feasible",
                 "objective": objective,
@@ -524,6 +552,7 @@ def scale_study(
     checkpoints: Sequence[float] = CHECKPOINTS,
     ortools: bool = True,
     ls_runs: int = 3,
+    crossover: str = "auto",
     writer: ResultsWriter | None = None,
     backend: Backend | None = None,
     progress: Callable[[Finished], None] | None = None,
@@ -542,8 +571,11 @@ def scale_study(
         Run OR-Tools too (needs the ``bench`` extra; see :func:`ortools_available`).
     ls_runs
         Local searches timed per HGS case (0: none).
+    crossover
+        The HGS ``crossover`` option (``"auto"``, ``"ox"`` or ``"srex"``), recorded in its column.
     writer, backend, progress
-        As in :func:`~rccvrptw.bench.sweep.run_sweep`: rows already written are skipped.
+        As in :func:`~rccvrptw.bench.sweep.run_sweep`: rows already written are skipped; a
+        resumed file must hold the same ``crossover`` (:func:`check_resumed`).
 
     Returns
     -------
@@ -559,7 +591,10 @@ def scale_study(
         checkpoints=checkpoints,
         ortools=ortools,
         ls_runs=ls_runs,
+        crossover=crossover,
     )
+    if writer is not None:
+        check_resumed(writer.rows(), crossover)
     rows = run_sweep(sweep, writer=writer, backend=backend, progress=progress)
     return pd.DataFrame(rows, columns=list(SCALE_COLUMNS))
 

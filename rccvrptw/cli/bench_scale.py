@@ -51,6 +51,11 @@ def register(studies: Any) -> None:
         default=3,
         help="local searches from a random plan timed per HGS run (default 3; 0: none)",
     )
+    p.add_argument(
+        "--crossover",
+        default="auto",
+        help="HGS crossover: auto (SREX from 200 customers on), ox or srex (default auto); one per results file",
+    )
     p.add_argument("--no-ortools", action="store_true", help="HGS only (OR-Tools needs the bench extra)")
     add_output_arguments(p, "results/bench_scale.csv")
     p.set_defaults(func=run_scale)
@@ -81,6 +86,7 @@ def run_scale(args: argparse.Namespace) -> int:
             checkpoints=args.checkpoints or scale.CHECKPOINTS,
             ortools=ortools,
             ls_runs=args.ls_runs,
+            crossover=args.crossover,
         )
 
     sweep = sweep_of(False)  # bad options are errors before any warning, and before the results file is touched
@@ -93,6 +99,7 @@ def run_scale(args: argparse.Namespace) -> int:
             print(f"rccvrptw: warning: {note}; running HGS only", file=sys.stderr)
     backend = backend_of(args)
     writer = ResultsWriter(args.output, scale.SCALE_COLUMNS, scale.SCALE_KEY, resume=args.resume)
+    scale.check_resumed(writer.rows(), args.crossover)
 
     def study(**how: Any) -> None:
         run_sweep(sweep, writer=writer, **how)

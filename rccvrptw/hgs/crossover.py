@@ -18,6 +18,8 @@ the child (the local search moves them on), or into an unused vehicle when none 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -34,6 +36,11 @@ IntArray = NDArray[np.int64]
 #: With ``crossover="auto"``, SREX from this many customers on (order crossover below, and
 #: always with tours, whose routes hold reload markers).
 SREX_FROM = 200
+
+#: SREX moves ``m`` routes, ``m`` uniform in ``1..⌈MOVED_SHARE · r⌉`` (``r`` the smaller route
+#: count). At 1000 customers with tight windows, 0.1, 0.25 and 0.5 gave offspring rates within
+#: noise of each other and 1.0 (every route may move) about 12 % fewer (docs/hgs.md, "SREX at scale").
+MOVED_SHARE = 0.25
 
 
 def crossover_for(inst: SearchInstance, name: str) -> str:
@@ -111,8 +118,8 @@ def _moved_routes(inst: SearchInstance, p1: list[IntArray], count: int, rng: np.
 def srex(inst: SearchInstance, p1: Individual, p2: Individual, rng: np.random.Generator) -> tuple[IntArray, IntArray]:
     """The child of a selective route exchange: (tour, route lengths per vehicle slot).
 
-    Moves ``m`` neighbouring routes of ``p1`` (``m`` uniform in ``1..⌈r/2⌉``, ``r`` the smaller
-    route count of the two parents) into ``p2`` in place of the ``m`` routes of ``p2`` that
+    Moves ``m`` neighbouring routes of ``p1`` (``m`` uniform in ``1..⌈MOVED_SHARE · r⌉``, ``r``
+    the smaller route count of the two parents) into ``p2`` in place of the ``m`` routes of ``p2`` that
     hold the most of their customers; the moved customers leave ``p2``'s other routes, which
     otherwise keep their order and vehicle. A moved route keeps its vehicle when that one is
     free, else takes the free vehicle of largest capacity. Single-wave plans only
@@ -124,7 +131,7 @@ def srex(inst: SearchInstance, p1: Individual, p2: Individual, rng: np.random.Ge
     fewest = min(sum(1 for r in a if r.size), len(used_b))
     if fewest == 0:
         return p2.tour.copy(), p2.rlen.copy()
-    count = int(rng.integers(1, (fewest + 1) // 2 + 1))
+    count = int(rng.integers(1, max(1, math.ceil(MOVED_SHARE * fewest)) + 1))
     moved = _moved_routes(inst, a, count, rng)
     in_moved = np.zeros(n + 1, dtype=bool)
     for s in moved:

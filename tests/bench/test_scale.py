@@ -120,6 +120,7 @@ def test_bad_instance_arguments(kwargs: dict, match: str) -> None:
         (dict(layouts=["random", "ring"]), "unknown 'ring'"),
         (dict(seeds=[-1]), "non-negative"),
         (dict(ls_runs=-1), "ls_runs"),
+        (dict(crossover="pmx"), "crossover: must be one of auto, ox, srex"),
     ],
 )
 def test_bad_sweep_arguments(kwargs: dict, match: str) -> None:
@@ -171,7 +172,8 @@ def test_hgs_case_rows_from_the_improvements(monkeypatch) -> None:
     }
     monkeypatch.setattr(bench, "_in_fresh_process", lambda *args: run)
     base = {"instance": "X", "n": 10, "layout": "random", "windows": "tight", "vehicles": 2, "capacity": 100.0}
-    rows = bench.hgs_scale_case(base, (10, "random", "tight", 0), 0, (2.0, 10.0, 30.0), 1)
+    base = {**base, "solver": "hgs", "seed": 0, "crossover": "srex"}
+    rows = bench.hgs_scale_case(base, (10, "random", "tight", 0), (2.0, 10.0, 30.0), 1)
     assert [(r["status"], r["objective"]) for r in rows] == [
         ("no_solution", None),
         ("feasible", 50.0),
@@ -179,13 +181,14 @@ def test_hgs_case_rows_from_the_improvements(monkeypatch) -> None:
     ]
     assert all(r["overrun_pct"] == 4.0 and r["time_to_feasible_s"] == 3.0 for r in rows)
     assert set(rows[0]) <= set(bench.SCALE_COLUMNS)
+    assert all(r["crossover"] == "srex" and r["solver"] == "hgs" and r["seed"] == 0 for r in rows)
     assert [
         r["time_limit"]
-        for r in bench.hgs_scale_case(base, (10, "random", "tight", 0), 0, (2.0, 10.0, 30.0), 1, done=frozenset({0}))
+        for r in bench.hgs_scale_case(base, (10, "random", "tight", 0), (2.0, 10.0, 30.0), 1, done=frozenset({0}))
     ] == [10.0, 30.0]
     empty = dict(run, improvements=(), time_to_feasible_s=math.nan)
     monkeypatch.setattr(bench, "_in_fresh_process", lambda *args: empty)
-    rows = bench.hgs_scale_case(base, (10, "random", "tight", 0), 0, (2.0, 30.0), 1)
+    rows = bench.hgs_scale_case(base, (10, "random", "tight", 0), (2.0, 30.0), 1)
     assert [r["status"] for r in rows] == ["no_solution", "no_solution"]
     assert rows[0]["time_to_feasible_s"] is None
 
@@ -255,6 +258,7 @@ def test_table_compares_every_seed_with_ortools() -> None:
         ["--checkpoints", "10,5"],
         ["--checkpoints", "0,5"],
         ["--seeds", "-1"],
+        ["--crossover", "pmx"],
     ],
 )
 def test_cli_bad_values_exit_2_with_one_line(option: list[str], tmp_path, capsys) -> None:
@@ -312,7 +316,7 @@ def test_bench_scale_end_to_end_writes_and_resumes(tmp_path, capsys, monkeypatch
     """A tiny HGS-only run: one row per checkpoint, the run's figures; a resumed run computes nothing."""
     monkeypatch.setattr(bench, "ortools_available", lambda: False)  # as without the bench extra
     out = tmp_path / "scale.csv"
-    options = "--sizes 10 --layouts random --windows tight --checkpoints 0.2,0.4 --ls-runs 1 --quiet"
+    options = "--sizes 10 --layouts random --windows tight --checkpoints 0.2,0.4 --ls-runs 1 --crossover srex --quiet"
     argv = ["bench", "scale", *options.split(), "--output", str(out)]
     assert main(argv) == 0
     captured = capsys.readouterr()
@@ -324,6 +328,7 @@ def test_bench_scale_end_to_end_writes_and_resumes(tmp_path, capsys, monkeypatch
         ("scale-n10-random-tight-s0", "hgs", "0.4"),
     ]
     last = rows[1]
+    assert last["crossover"] == "srex"
     assert last["status"] == "feasible" and float(last["objective"]) > 0
     assert float(last["ls_time_s"]) > 0 and float(last["peak_rss_mb"]) > 0 and last["ls_runs"] == "1"
     assert 0 < float(last["time_to_feasible_s"]) <= 0.4 and rows[0]["overrun_pct"] == last["overrun_pct"]
@@ -334,3 +339,14 @@ def test_bench_scale_end_to_end_writes_and_resumes(tmp_path, capsys, monkeypatch
     before = out.read_text()
     assert main([*argv, "--resume"]) == 0
     assert out.read_text() == before
+    capsys.readouterr()
+    assert main([*argv, "--resume", "--crossover", "ox"]) == 2  # one crossover per file
+    assert "holds HGS rows of crossover srex, not ox" in capsys.readouterr().err
+    assert out.read_text() == before
+
+
+def test_resumed_rows_without_the_crossover_column_are_order_crossover() -> None:
+    old = [{"solver": "hgs", "crossover": ""}, {"solver": "ortools", "crossover": ""}]
+    bench.check_resumed(old, "ox")
+    with pytest.raises(InputError, match="crossover ox, not auto"):
+        bench.check_resumed(old, "auto")
