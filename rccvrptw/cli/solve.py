@@ -39,6 +39,7 @@ _OPTIONS = {
     "max_iterations": "max_iterations",
     "max_no_improvement": "max_no_improvement",
     "seed": "seed",
+    "crossover": "crossover",
     "memory_limit": "memory_limit",
     **{name: name for name in (*_COMPONENT_SWITCHES, *_COMPONENTS_OFF)},
 }
@@ -133,6 +134,12 @@ def register(sub: Any) -> None:
         help="stop after N iterations without improvement",
     )
     hgs.add_argument("--seed", type=nonnegative_int, help="random seed (default 0)")
+    hgs.add_argument(
+        "--crossover",
+        choices=("auto", "ox", "srex"),
+        help="order crossover (ox), selective route exchange (srex), or auto (default: srex from 200 customers "
+        "on, ox below and with tours)",
+    )
     hgs.add_argument("--stats", metavar="FILE.csv", help="write per-iteration statistics as CSV")
     hgs.add_argument("--no-progress", action="store_true", help="do not show the search's progress")
     p.add_argument(

@@ -250,3 +250,19 @@ def test_subset_row_switch_reaches_branch_and_price() -> None:
         assert main(base) == 0
     assert [p.subset_row_cuts for p in seen] == [False, True]  # type: ignore[attr-defined]
     assert main(["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "hgs", "--no-subset-row-cuts"]) == 2
+
+
+def test_crossover_reaches_the_search(capsys: pytest.CaptureFixture[str]) -> None:
+    """--crossover names the options of ``SearchParams`` and is an error for the exact methods."""
+    from rccvrptw.cli import build_parser
+    from rccvrptw.hgs.params import CROSSOVERS
+
+    for choice in CROSSOVERS:
+        assert build_parser().parse_args(["solve", RC2074, "--crossover", choice]).crossover == choice
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["solve", RC2074, "--crossover", "pmx"])
+    capsys.readouterr()
+    base = ["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--quiet"]
+    assert main([*base, "--method", "hgs", "--crossover", "srex", "--max-iterations", "20"]) == 0
+    assert main([*base, "--method", "bp", "--crossover", "srex"]) == 2
+    assert "crossover" in capsys.readouterr().err
