@@ -8,7 +8,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rccvrptw import InputError, ProblemData, evaluate, solve
-from rccvrptw.enumeration import solve_enumerate
 from rccvrptw.hgs import PenaltyManager, PenaltyParams, compile_kernels, search_instance
 from rccvrptw.hgs.crossover import SREX_FROM, crossover_for, order_crossover, srex
 from rccvrptw.hgs.population import Individual
@@ -111,21 +110,6 @@ def test_order_crossover_keeps_a_permutation() -> None:
     t2 = Individual(np.array([5, 4, 0, 3, 2, 1]), np.array([3, 3]), 0.0, 0.0, 0.0)
     for _ in range(10):
         assert sorted(order_crossover(t1, t2, rng).tolist()) == [1, 2, 3, 4, 5]
-
-
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(tiny_instances(max_customers=7, budget=True, return_to_depot=None))
-def test_hgs_with_srex_finds_the_enumeration_optimum(data: ProblemData) -> None:
-    """HGS with SREX: plans that pass the evaluator, at the enumeration optimum on tiny instances."""
-    exact = solve_enumerate(data)
-    res = solve(data, "hgs", max_iterations=150, seed=1, min_pop_size=10, generation_size=10, crossover="srex")
-    if exact.status == "optimal":
-        assert res.status == "feasible"
-        assert res.evaluation is not None and res.evaluation.feasible
-        assert res.objective == pytest.approx(evaluate(data, res.solution).total_latency, rel=1e-12)
-        assert res.objective == pytest.approx(exact.objective, rel=1e-6, abs=1e-6)
-    else:
-        assert res.status in ("infeasible", "no_solution")
 
 
 def test_auto_picks_srex_from_its_size_and_never_for_tours() -> None:

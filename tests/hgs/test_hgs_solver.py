@@ -38,12 +38,14 @@ from tests.strategies import tiny_instances
 compile_kernels()
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(tiny_instances(max_customers=7, budget=True, return_to_depot=None))
-def test_hgs_finds_the_enumeration_optimum(data: ProblemData) -> None:
-    """On tiny instances HGS's plan passes the evaluator and matches the enumeration optimum."""
+@pytest.mark.parametrize("crossover", ["ox", "srex"])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=tiny_instances(max_customers=7, budget=True, return_to_depot=None))
+def test_hgs_finds_the_enumeration_optimum(crossover: str, data: ProblemData) -> None:
+    """On tiny instances HGS's plan (with either crossover) passes the evaluator and matches the
+    enumeration optimum."""
     exact = solve_enumerate(data)
-    res = solve_hgs(data, max_iterations=150, seed=1, min_pop_size=10, generation_size=10)
+    res = solve_hgs(data, max_iterations=150, seed=1, min_pop_size=10, generation_size=10, crossover=crossover)
     if exact.status == "optimal":
         assert res.status == "feasible"
         assert res.evaluation is not None and res.evaluation.feasible
