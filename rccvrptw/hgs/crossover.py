@@ -6,7 +6,7 @@ starts from scratch. *Selective route exchange* (SREX, Nagata & Kobayashi 2010, 
 it) keeps routes whole: a set of neighbouring routes of the first parent replaces the routes
 of the second parent that hold most of their customers. The child is then mostly routes
 that were already locally optimal, and the local search's move timestamps
-(:func:`~rccvrptw.hgs.kernels.local_search`) spend little time on them, which matters on
+(``rccvrptw.hgs.kernels.local_search``) spend little time on them, which matters on
 large instances where one search from a fresh plan takes a large share of a second.
 
 SREX here needs no coordinates. Two routes are *neighbours* by the granular neighbour pairs
@@ -38,13 +38,13 @@ IntArray = NDArray[np.int64]
 SREX_FROM = 200
 
 #: SREX moves ``m`` routes, ``m`` uniform in ``1..⌈MOVED_SHARE · r⌉`` (``r`` the smaller route
-#: count). At 1000 customers with tight windows, 0.1, 0.25 and 0.5 gave offspring rates within
-#: noise of each other and 1.0 (every route may move) about 12 % fewer (docs/hgs.md, "SREX at scale").
+#: count). At 1000 customers with tight windows 0.1 and 0.25 gave the same offspring rate, 0.5
+#: about 9 % fewer and 1.0 (every route may move) about 16 % fewer (docs/hgs.md, "SREX at scale").
 MOVED_SHARE = 0.25
 
 
 def crossover_for(inst: SearchInstance, name: str) -> str:
-    """The operator ``name`` (one of :data:`CROSSOVERS`) stands for on ``inst``: ``"ox"`` or ``"srex"``.
+    """The operator ``name`` (one of ``CROSSOVERS``) stands for on ``inst``: ``"ox"`` or ``"srex"``.
 
     Raises
     ------

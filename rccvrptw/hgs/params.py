@@ -65,7 +65,7 @@ class PopulationParams:
     num_elite: int = 4
     num_close: int = 5
     initial_size_factor: int = 4
-    initial_time_share: float = 0.2
+    initial_time_share: float = 0.1
 
     def __post_init__(self) -> None:
         _check(self.min_pop_size >= 1, f"min_pop_size: must be at least 1, got {self.min_pop_size}")
