@@ -698,6 +698,10 @@ def summarize_scale(
     if frame.empty or "solver" not in frame:
         return "no rows"
     lines = ["instance                              t_s          hgs    hgs_worst      ortools   rel_diff  better"]
+    if "crossover" in frame:
+        used = sorted({str(c or "ox") for c in frame.loc[frame["solver"] == "hgs", "crossover"]})
+        if used:
+            lines.insert(0, f"HGS crossover: {', '.join(used)}")
     table = scale_table(frame)
     for r in records(table):
         better = r["hgs_better"]

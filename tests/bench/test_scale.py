@@ -322,6 +322,7 @@ def test_bench_scale_end_to_end_writes_and_resumes(tmp_path, capsys, monkeypatch
     captured = capsys.readouterr()
     assert "OR-Tools is not installed" in captured.err
     assert "OR-Tools: no rows (OR-Tools is not installed" in captured.out
+    assert "HGS crossover: srex" in captured.out
     rows = read_rows(out)
     assert [(r["instance"], r["solver"], r["time_limit"]) for r in rows] == [
         ("scale-n10-random-tight-s0", "hgs", "0.2"),
