@@ -384,13 +384,6 @@ def _check_checkpoints(checkpoints: Sequence[float]) -> tuple[float, ...]:
     return values
 
 
-def _check_crossover(crossover: str) -> None:
-    from rccvrptw.hgs.params import CROSSOVERS
-
-    if crossover not in CROSSOVERS:
-        raise InputError(f"crossover: must be one of {', '.join(CROSSOVERS)}, got {crossover!r}")
-
-
 def check_resumed(rows: Iterable[dict[str, Any]], crossover: str) -> None:
     """Raise :class:`~rccvrptw.errors.InputError` when resumed HGS ``rows`` ran another crossover.
 
@@ -445,7 +438,9 @@ def scale_sweep(
         are not positive and increasing, ``ls_runs`` < 0, or an unknown ``crossover``.
     """
     cps = _check_checkpoints(checkpoints)
-    _check_crossover(crossover)
+    from rccvrptw.hgs.params import check_crossover
+
+    check_crossover(crossover)
     for n in sizes:
         _check_instance(n, LAYOUTS[0], "none", 0)
     for layout in layouts:

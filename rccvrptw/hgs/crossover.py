@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from rccvrptw.errors import InputError
 from rccvrptw.hgs import kernels
 from rccvrptw.hgs.instance import SearchInstance
-from rccvrptw.hgs.params import CROSSOVERS
+from rccvrptw.hgs.params import CROSSOVERS, check_crossover
 from rccvrptw.hgs.population import Individual
 
 __all__ = ["CROSSOVERS", "SREX_FROM", "crossover_for", "order_crossover", "srex"]
@@ -51,8 +51,7 @@ def crossover_for(inst: SearchInstance, name: str) -> str:
     InputError
         For ``"srex"`` on tours (several trips or mid-shift starts), whose routes it cannot exchange.
     """
-    if name not in CROSSOVERS:
-        raise InputError(f"crossover: must be one of {', '.join(map(repr, CROSSOVERS))}, got {name!r}")
+    check_crossover(name)
     if name == "srex" and inst.tours is not None:
         raise InputError(
             "crossover='srex' does not apply to tours (several trips or mid-shift starts): use 'ox' or 'auto'"
@@ -102,13 +101,12 @@ def _moved_routes(inst: SearchInstance, p1: list[IntArray], count: int, rng: np.
     """``count`` neighbouring non-empty slots of ``p1``, grown from a random one."""
     used = [s for s, r in enumerate(p1) if r.size]
     links = _route_links(inst, _route_of(p1, inst.num_customers), len(p1))
+    empty = np.array([not r.size for r in p1])
     chosen = [used[int(rng.integers(len(used)))]]
     pull = links[chosen[0]] + links[:, chosen[0]]
     while len(chosen) < count:
         pull[chosen] = -1
-        for s in range(len(p1)):
-            if not p1[s].size:
-                pull[s] = -1
+        pull[empty] = -1
         nxt = int(np.argmax(pull)) if pull.max() > 0 else int(rng.choice([s for s in used if s not in chosen]))
         chosen.append(nxt)
         pull = pull + links[nxt] + links[:, nxt]

@@ -26,6 +26,7 @@ __all__ = [
     "PopulationParams",
     "SearchParams",
     "SolveParams",
+    "check_crossover",
 ]
 
 _SECTIONS = ("population", "penalty", "neighbourhood", "search")
@@ -37,6 +38,11 @@ CROSSOVERS = ("auto", "ox", "srex")
 def _check(cond: bool, message: str) -> None:
     if not cond:
         raise InputError(message)
+
+
+def check_crossover(name: str) -> None:
+    """Raise :class:`~rccvrptw.errors.InputError` unless ``name`` is one of :data:`CROSSOVERS`."""
+    _check(name in CROSSOVERS, f"crossover: must be one of {', '.join(map(repr, CROSSOVERS))}, got {name!r}")
 
 
 @dataclass(frozen=True)
@@ -183,10 +189,7 @@ class SearchParams:
             f"split_load_factor: must be a finite number >= 1, got {self.split_load_factor}",
         )
         _check(self.constructed >= 0, f"constructed: must be non-negative, got {self.constructed}")
-        _check(
-            self.crossover in CROSSOVERS,
-            f"crossover: must be one of {', '.join(map(repr, CROSSOVERS))}, got {self.crossover!r}",
-        )
+        check_crossover(self.crossover)
 
 
 @dataclass(frozen=True)

@@ -120,7 +120,7 @@ def test_bad_instance_arguments(kwargs: dict, match: str) -> None:
         (dict(layouts=["random", "ring"]), "unknown 'ring'"),
         (dict(seeds=[-1]), "non-negative"),
         (dict(ls_runs=-1), "ls_runs"),
-        (dict(crossover="pmx"), "crossover: must be one of auto, ox, srex"),
+        (dict(crossover="pmx"), "crossover: must be one of 'auto', 'ox', 'srex'"),
     ],
 )
 def test_bad_sweep_arguments(kwargs: dict, match: str) -> None:
