@@ -141,25 +141,24 @@ class GeneticAlgorithm:
         """The given solutions, then seeds by construction, then random giant tours.
 
         With a finite ``deadline`` the generation stops once it has used the share
-        ``initial_time_share`` of the time (after two individuals at least): on large
-        instances, where one search from a random plan takes seconds, the offspring then get
-        the rest rather than the initial population all of it.
+        ``initial_time_share`` of the time, after the constructed seeds and two individuals at
+        least: on large instances, where one search from a random plan takes seconds and ends
+        far from feasible, the offspring then get the rest rather than the random plans.
         """
         for ind in self.initial_solutions:
             self._educate(ind)
         pop = self.params.population
         n = self.inst.num_customers
-        noise_scale = float(np.mean(self.inst.tab.base)) if n > 0 else 0.0
         start = time.perf_counter()
         until = start + pop.initial_time_share * (deadline - start) if math.isfinite(deadline) else math.inf
+        seeds = self.params.search.constructed if self.inst.tours is None else 0
         for k in range(pop.initial_size_factor * pop.min_pop_size):
             now = time.perf_counter()
-            if now >= deadline or (now >= until and k >= 2):
+            if now >= deadline or (now >= until and k >= max(2, seeds)):
                 break
             cost = self.penalty_manager.cost_evaluator()
-            if k < self.params.search.constructed and self.inst.tours is None:
-                noise = self.rng.uniform(0.0, noise_scale * k, size=n + 1) if k else np.zeros(n + 1)
-                self._educate(constructed(self.inst, noise, cost))
+            if k < seeds:
+                self._educate(constructed(self.inst, k, self.rng, cost))
             else:
                 self._educate(self.split(self.rng.permutation(np.arange(1, n + 1, dtype=np.int64)), cost))
 

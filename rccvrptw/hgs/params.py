@@ -63,7 +63,7 @@ class PopulationParams:
         Random individuals generated first, as a multiple of ``min_pop_size``.
     initial_time_share
         Under a time limit, the initial population stops growing once it has taken this
-        share of the time (after two individuals).
+        share of the time (after the constructed seeds and two individuals at least).
     """
 
     min_pop_size: int = 25
@@ -71,7 +71,7 @@ class PopulationParams:
     num_elite: int = 4
     num_close: int = 5
     initial_size_factor: int = 4
-    initial_time_share: float = 0.1
+    initial_time_share: float = 0.05
 
     def __post_init__(self) -> None:
         _check(self.min_pop_size >= 1, f"min_pop_size: must be at least 1, got {self.min_pop_size}")
@@ -171,7 +171,8 @@ class SearchParams:
         Split tries routes whose load is at most this multiple of the largest capacity.
     constructed
         Individuals of the initial population built by the sequential nearest-feasible
-        construction (with random tie-breaking) instead of a random giant tour.
+        construction instead of a random giant tour (seeds differing by urgency, fleet and
+        random tie-breaking: ``rccvrptw.hgs.search.constructed``).
     crossover
         ``"ox"`` (order crossover of the giant tours, then split), ``"srex"`` (selective route
         exchange: whole routes of one parent into the other) or ``"auto"`` (SREX from
@@ -180,7 +181,7 @@ class SearchParams:
     """
 
     split_load_factor: float = 1.5
-    constructed: int = 4
+    constructed: int = 8
     crossover: str = "auto"
 
     def __post_init__(self) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -127,12 +127,43 @@ class Split:
         return individual(inst, tour, rlen, cost_evaluator)
 
 
-def constructed(inst: SearchInstance, noise: NDArray[np.float64], cost_evaluator: CostEvaluator) -> Individual:
-    """A plan of the nearest-feasible construction, ties broken by ``noise`` (one value per node).
+#: Urgency of the construction's seeds in turn: the ``k``-th takes ``SEED_URGENCY[k % 4]``.
+SEED_URGENCY = (0.1, 0.3, 0.2, 0.5)
+#: Share of the vehicles left out of the route building by every second round of seeds.
+SEED_FLEET_CUT = 0.1
+
+
+class Seed(NamedTuple):
+    """Settings of one seed of the construction (arguments of ``nearest_feasible_routes``)."""
+
+    noise: NDArray[np.float64]
+    urgency: float
+    vehicles: int
+
+
+def seed_settings(inst: SearchInstance, k: int, rng: np.random.Generator) -> Seed:
+    """The ``k``-th seed's settings (k = 0, 1, ...).
+
+    Seeds differ by urgency (``SEED_URGENCY`` in turn), by fleet (every second round of four
+    builds routes on all but ``SEED_FLEET_CUT`` of the vehicles, the others then taking the
+    left-over customers) and, after the first round, by random tie-breaking of up to a tenth
+    of the mean travel time (drawn from ``rng``).
+    """
+    n, slots = inst.num_customers, inst.num_slots
+    rounds, turn = divmod(k, len(SEED_URGENCY))
+    vehicles = slots - (math.ceil(SEED_FLEET_CUT * slots) if rounds % 2 else 0)
+    scale = 0.1 * float(np.mean(inst.tab.base)) if rounds and n > 0 else 0.0
+    noise = rng.uniform(0.0, scale, size=n + 1) if scale > 0 else np.zeros(n + 1)
+    return Seed(noise, SEED_URGENCY[turn], vehicles)
+
+
+def constructed(inst: SearchInstance, k: int, rng: np.random.Generator, cost_evaluator: CostEvaluator) -> Individual:
+    """The ``k``-th seed of the nearest-feasible construction (settings by :func:`seed_settings`).
 
     Single-wave data only (``inst.tours is None``): the construction knows no trips or starts.
     """
+    seed = seed_settings(inst, k, rng)
     tour = np.zeros(inst.num_customers, dtype=np.int64)
     rlen = np.zeros(inst.num_slots, dtype=np.int64)
-    nearest_feasible_routes(inst, noise, tour, rlen)
+    nearest_feasible_routes(inst, seed.noise, seed.urgency, seed.vehicles, tour, rlen)
     return individual(inst, tour, rlen, cost_evaluator)

@@ -172,7 +172,7 @@ def _exercise(inst: SearchInstance, cost: CostEvaluator) -> None:
     kernels.plan_totals(inst, tour, rlen, cost)
     kernels.local_search(inst, st, ws, tour, rlen, tour.copy(), cost, 8, -1)
     kernels.ox_crossover(tour, tour[::-1].copy(), 1, 2, np.zeros_like(tour))
-    nearest_feasible_routes(inst, np.zeros(inst.num_customers + 1), tour, rlen)
+    nearest_feasible_routes(inst, np.zeros(inst.num_customers + 1), 0.1, inst.num_slots, tour, rlen)
 
 
 # ---------------------------------------------------------------------- the run

@@ -167,20 +167,49 @@ def test_ox_crossover_gives_a_permutation(n: int, draw) -> None:
 
 
 @SETTINGS
-@given(tiny_instances(max_customers=8, budget=True, return_to_depot=None), st.integers(0, 10**6))
-def test_construction_routes_are_feasible_where_they_fit(data: ProblemData, seed: int) -> None:
-    """The construction covers every customer once; routes without leftovers pass the evaluator."""
+@given(
+    tiny_instances(max_customers=8, budget=True, return_to_depot=None),
+    st.integers(0, 10**6),
+    st.sampled_from([0.0, 0.1, 0.5, 1.0]),
+    st.integers(1, 8),
+)
+def test_construction_covers_every_customer_and_is_feasible_without_leftovers(
+    data: ProblemData, seed: int, urgency: float, vehicles: int
+) -> None:
+    """Every customer once; routes past ``vehicles`` hold only leftovers; no leftovers: every route passes."""
     inst = search_instance(data)
+    vehicles = min(vehicles, inst.num_slots)
     noise = np.random.default_rng(seed).uniform(0.0, 5.0, size=data.num_customers + 1)
     tour = np.zeros(data.num_customers, dtype=np.int64)
     rlen = np.zeros(inst.num_slots, dtype=np.int64)
-    left = nearest_feasible_routes(inst, noise, tour, rlen)
+    left = nearest_feasible_routes(inst, noise, urgency, vehicles, tour, rlen)
     assert sorted(tour.tolist()) == list(data.customers)
     assert rlen.sum() == data.num_customers
+    assert rlen[vehicles:].sum() <= left
     m = 0
     for k in range(inst.num_slots):
         seg = tour[m : m + rlen[k]].tolist()
         m += rlen[k]
-        if k < inst.num_slots - 1 or left == 0:
+        if left == 0:
             assert not _late(data, seg)
             assert evaluate_route(data, seg).load <= inst.capacity[k] + TOLERANCE
+
+
+@SETTINGS
+@given(tiny_instances(max_customers=8, budget=True, return_to_depot=None), st.integers(0, 10**6))
+def test_construction_places_leftovers_without_excess_where_vehicles_have_room(data: ProblemData, seed: int) -> None:
+    """Routes built on one vehicle of a fleet of one per customer: the left-over customers go to the
+    empty vehicles (or routes with room) rather than overload a route, so no route exceeds its capacity."""
+    n = data.num_customers
+    data = data.replace(vehicles=n, capacity=float(data.demand.max()))
+    inst = search_instance(data)
+    noise = np.random.default_rng(seed).uniform(0.0, 5.0, size=n + 1)
+    tour = np.zeros(n, dtype=np.int64)
+    rlen = np.zeros(inst.num_slots, dtype=np.int64)
+    nearest_feasible_routes(inst, noise, 0.1, 1, tour, rlen)
+    assert sorted(tour.tolist()) == list(data.customers)
+    m = 0
+    for k in range(inst.num_slots):
+        seg = tour[m : m + rlen[k]].tolist()
+        m += rlen[k]
+        assert evaluate_route(data, seg).load <= inst.capacity[k] + TOLERANCE

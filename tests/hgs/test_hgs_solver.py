@@ -304,3 +304,20 @@ def test_initial_population_keeps_to_its_time_share() -> None:
     ga.run(MaxIterations(0), deadline=time.perf_counter() + 1.0)
     planned = params.population.initial_size_factor * params.population.min_pop_size
     assert 2 <= search.calls < planned  # 100 planned at 20 ms would take 2 s
+
+
+@pytest.mark.parametrize("seeds", [0, 1, 8])
+def test_initial_population_educates_every_constructed_seed_within_the_deadline(seeds: int) -> None:
+    """The share does not cut the construction's seeds short (only the random plans); the deadline does."""
+    data = _medium(30, seed=2)
+    inst = search_instance(data)
+    params = SolveParams.from_kwargs(initial_time_share=0.01, constructed=seeds, repair_probability=0.0)
+    search = _SlowSearch()
+    manager = PenaltyManager.for_instance(inst, params.penalty)
+    ga = GeneticAlgorithm(inst, params, np.random.default_rng(0), Population(params.population), manager, search)
+    ga.run(MaxIterations(0), deadline=time.perf_counter() + 1.0)  # the share ends after 10 ms
+    assert search.calls == max(2, seeds)
+    search = _SlowSearch()
+    ga = GeneticAlgorithm(inst, params, np.random.default_rng(0), Population(params.population), manager, search)
+    ga.run(MaxIterations(0), deadline=time.perf_counter() + 0.05)  # the deadline ends it after about 3 plans
+    assert 1 <= search.calls <= max(2, min(seeds, 4))
