@@ -133,7 +133,7 @@ SEED_URGENCY = (0.1, 0.3, 0.2, 0.5)
 SEED_FLEET_CUT = 0.1
 
 
-class Seed(NamedTuple):
+class SeedSettings(NamedTuple):
     """Settings of one seed of the construction (arguments of ``nearest_feasible_routes``)."""
 
     noise: NDArray[np.float64]
@@ -141,7 +141,7 @@ class Seed(NamedTuple):
     vehicles: int
 
 
-def seed_settings(inst: SearchInstance, k: int, rng: np.random.Generator) -> Seed:
+def seed_settings(inst: SearchInstance, k: int, rng: np.random.Generator) -> SeedSettings:
     """The ``k``-th seed's settings (k = 0, 1, ...).
 
     Seeds differ by urgency (``SEED_URGENCY`` in turn), by fleet (every second round of four
@@ -151,10 +151,10 @@ def seed_settings(inst: SearchInstance, k: int, rng: np.random.Generator) -> See
     """
     n, slots = inst.num_customers, inst.num_slots
     rounds, turn = divmod(k, len(SEED_URGENCY))
-    vehicles = slots - (math.ceil(SEED_FLEET_CUT * slots) if rounds % 2 else 0)
+    vehicles = max(1, slots - (math.ceil(SEED_FLEET_CUT * slots) if rounds % 2 else 0))
     scale = 0.1 * float(np.mean(inst.tab.base)) if rounds and n > 0 else 0.0
     noise = rng.uniform(0.0, scale, size=n + 1) if scale > 0 else np.zeros(n + 1)
-    return Seed(noise, SEED_URGENCY[turn], vehicles)
+    return SeedSettings(noise, SEED_URGENCY[turn], vehicles)
 
 
 def constructed(inst: SearchInstance, k: int, rng: np.random.Generator, cost_evaluator: CostEvaluator) -> Individual:
