@@ -49,20 +49,21 @@ def _warp_with(tab, head, succ, k, after, u, leave):  # type: ignore[no-untyped-
     depart(tab, leave)
     prev = 0
     total = 0.0
-    if u >= 0 and after == 0:
-        _s, w = advance(tab, prev, u, leave, leave, True)
-        total += w
-        prev = u
-    v = head[k]
-    while v != 0:
+    following = head[k]
+    pending = u >= 0
+    while True:
+        # One call site of the inlined ``advance``: each one more costs compile time.
+        if pending and prev == after:
+            v = u
+            pending = False
+        elif following != 0:
+            v = following
+            following = succ[following]
+        else:
+            break
         _s, w = advance(tab, prev, v, leave, leave, True)
         total += w
         prev = v
-        if u >= 0 and v == after:
-            _s, w = advance(tab, prev, u, leave, leave, True)
-            total += w
-            prev = u
-        v = succ[v]
     if prev != 0:
         total += return_lateness(tab, leave, prev)
     return total
