@@ -5,7 +5,7 @@ Usage::
     python benchmarks/hgs_seeds.py N LAYOUT [SEEDS]
     python benchmarks/hgs_seeds.py 1000 clustered 16
 
-For ``k = 0 .. SEEDS−1`` (default 8, the default of ``constructed``): the ``k``-th seed of
+For ``k = 0 .. SEEDS−1`` (default: the default of ``constructed``, 8): the ``k``-th seed of
 ``rccvrptw.hgs.search.constructed`` on ``scale_instance(N, layout=LAYOUT,
 windows="tight")``, with the search's starting penalties, then one local search from it (no
 time limit, so no timing is involved): one line per seed with the customers the route building
@@ -22,7 +22,7 @@ import numpy as np
 from rccvrptw.bench.scale import scale_instance
 from rccvrptw.hgs import compile_kernels, search_instance
 from rccvrptw.hgs.construction import nearest_feasible_routes
-from rccvrptw.hgs.params import PenaltyParams
+from rccvrptw.hgs.params import PenaltyParams, SearchParams
 from rccvrptw.hgs.penalty import PenaltyManager
 from rccvrptw.hgs.search import LocalSearch, individual, seed_settings
 
@@ -32,7 +32,7 @@ def main(argv: list[str]) -> int:
         print(__doc__, file=sys.stderr)
         return 2
     n, layout = int(argv[0]), argv[1]
-    seeds = int(argv[2]) if len(argv) == 3 else 8
+    seeds = int(argv[2]) if len(argv) == 3 else SearchParams.constructed
     compile_kernels()
     inst = search_instance(scale_instance(n, layout=layout, windows="tight", seed=0))
     cost = PenaltyManager.for_instance(inst, PenaltyParams()).cost_evaluator()
