@@ -10,13 +10,15 @@ prints one CSV row per run (``changed``: ``-name`` off, ``+name`` on)::
     python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on | COMPONENT,...]
 
 (``rc2``: Potvin–Bengio with K = 6, c = 10, ε = 0; ``vrplib``: ``path:vehicles``; ``solomon``:
-the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) Times are whole
+the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) ``THREADS=1`` in the
+environment gives HiGHS one thread (as ``--threads 1``, for two runs side by side on 2 cores). Times are whole
 solves, the default warm start included (HGS from 50 customers on: its plan varies with the
 machine's load, so compare runs of one invocation).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 
 from rccvrptw import ProblemData, solve
@@ -54,18 +56,20 @@ def main() -> None:
     defaults = BpParams()
     print(
         "instance,changed,status,objective,bound,root_bound,root_time_s,nodes,cuts,subset_row_cuts,arcs_fixed,"
-        "routes_enumerated,warm_start_objective,runtime_s"
+        "routes_enumerated,warm_start_objective,plan_searches,plan_search_time_s,plan_search_improvements,runtime_s"
     )
+    threads = {"threads": int(os.environ["THREADS"])} if os.environ.get("THREADS") else {}
     for data in _instances(kind, names):
         for flip in flips:
             switches = {name: getattr(defaults, name) != (name == flip) for name in COMPONENTS}
-            r = solve(data, "bp", time_limit=limit, display=False, **switches)
+            r = solve(data, "bp", time_limit=limit, display=False, **switches, **threads)
             info = r.info
             changed = "none" if flip is None else ("+" if switches[flip] else "-") + flip
             print(
                 f"{data.name},{changed},{r.status},{r.objective},{r.bound},{info.root_bound},{info.root_time_s},"
                 f"{info.nodes},{info.cuts},{info.subset_row_cuts},{info.arcs_fixed},{info.routes_enumerated},"
-                f"{info.warm_start_objective},{r.runtime_s:.2f}",
+                f"{info.warm_start_objective},{info.plan_searches},{info.plan_search_time_s:.2f},"
+                f"{info.plan_search_improvements},{r.runtime_s:.2f}",
                 flush=True,
             )
 

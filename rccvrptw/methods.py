@@ -30,6 +30,7 @@ __all__ = [
     "METHODS",
     "Context",
     "Method",
+    "PlanSearch",
     "StoppingCriterion",
     "get_method",
     "method_names",
@@ -41,6 +42,18 @@ class StoppingCriterion(Protocol):
     """Called with the best objective so far (``inf`` without a feasible plan): stop now?"""
 
     def __call__(self, best_cost: float) -> bool: ...
+
+
+class PlanSearch(Protocol):
+    """A heuristic a runner may call on a plan of its own: improve ``plan`` within ``seconds``.
+
+    Returns the best feasible plan it found (``plan`` itself or a better one; ``None``
+    without one) and never runs past ``seconds``. ``seed`` varies the search between calls.
+    :func:`rccvrptw.solve` wires one (a run of HGS from the plan) into the exact methods that
+    declare ``accepts_plan_search``.
+    """
+
+    def __call__(self, plan: Solution, seconds: float, seed: int) -> Solution | None: ...
 
 
 @dataclass(frozen=True)
@@ -62,6 +75,9 @@ class Context:
         An extra stopping criterion (only methods that declare ``accepts_stop``).
     display
         Report progress.
+    plan_search
+        A heuristic to re-run from the runner's own incumbents (``None``: none; only for
+        methods that declare ``accepts_plan_search``).
     """
 
     time_limit: float | None = None
@@ -70,6 +86,7 @@ class Context:
     warm_start: str = "none"
     stop: StoppingCriterion | None = None
     display: bool = False
+    plan_search: PlanSearch | None = None
 
     @classmethod
     def starting_now(cls, time_limit: float | None, **kwargs: Any) -> Context:
@@ -96,6 +113,8 @@ class Method:
         Proves optimality (a ``bound`` comes with the result).
     accepts_stop, accepts_initial_solution
         Whether ``stop=`` / an initial plan (``warm_start``, ``initial_solution``) apply.
+    accepts_plan_search
+        Whether the runner uses ``Context.plan_search`` (see :class:`PlanSearch`).
     description
         One line for ``--help`` and errors.
     """
@@ -107,6 +126,7 @@ class Method:
     exact: bool
     accepts_stop: bool = False
     accepts_initial_solution: bool = True
+    accepts_plan_search: bool = False
     description: str = ""
 
     def make_params(self, params: Any = None, **options: Any) -> Any:

@@ -16,7 +16,7 @@ from typing import Any
 
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate
-from rccvrptw.methods import Context, Method, StoppingCriterion, get_method, method_names
+from rccvrptw.methods import Context, Method, PlanSearch, StoppingCriterion, get_method, method_names
 from rccvrptw.problem import ProblemData
 from rccvrptw.result import Result
 from rccvrptw.schedule import infeasibility_reasons
@@ -192,7 +192,11 @@ def solve(
     t_limit = time.perf_counter()
     start, label = _initial_plan(data, chosen, method_params, warm_start, initial_solution, time_limit)
     remaining = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t_limit))
-    ctx = Context.starting_now(remaining, initial_solution=start, warm_start=label, stop=stop, display=display)
+    # HGS's kernels are compiled once the warm start ran it: the exact method may re-run it
+    searcher = _hgs_plan_search(data) if label == "hgs" and chosen.accepts_plan_search else None
+    ctx = Context.starting_now(
+        remaining, initial_solution=start, warm_start=label, stop=stop, display=display, plan_search=searcher
+    )
     result = chosen.run(data, method_params, ctx)
     if result.solution is not None and result.evaluation is None:
         result = dataclasses.replace(result, evaluation=evaluate(data, result.solution))
@@ -273,19 +277,42 @@ def hgs_start_seconds(time_limit: float) -> float:
     return max(0.1, short, long)
 
 
+def _hgs_problem(data: ProblemData) -> ProblemData | None:
+    """The instance HGS plans for an exact method's start (``None``: HGS cannot plan for it).
+
+    HGS honours every objective but delayed departures: for those, its plan with every route
+    leaving at 0 serves (feasible with the best departures too).
+    """
+    reason = get_method("hgs").supports(data)
+    if reason is None:
+        return data
+    if not data.objective.delayed_departure:
+        return None  # e.g. term limits: the exact method starts without a plan
+    return data.replace(objective=dataclasses.replace(data.objective, delayed_departure=False))
+
+
 def _hgs_start(data: ProblemData, time_limit: float | None) -> tuple[Solution | None, str]:
     """A short HGS run as the warm start (its best feasible plan, or none)."""
     hgs = get_method("hgs")
     limit = HGS_WARM_START_SECONDS if time_limit is None else hgs_start_seconds(time_limit)
     params = hgs.make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
-    problem = data
-    reason = hgs.supports(data)
-    if reason is not None and not data.objective.delayed_departure:
-        return None, "none"  # e.g. term limits: the exact method starts without a plan
-    if reason is not None:
-        # HGS honours every objective but delayed departures: for those, its plan with every route
-        # leaving at 0 is the start (feasible with the best departures too)
-        problem = data.replace(objective=dataclasses.replace(data.objective, delayed_departure=False))
+    problem = _hgs_problem(data)
+    if problem is None:
+        return None, "none"
     res = hgs.run(problem, params, Context.starting_now(limit))
     found = res.solution if res.solution is not None and res.is_feasible() else None
     return found, "hgs"
+
+
+def _hgs_plan_search(data: ProblemData) -> PlanSearch | None:
+    """HGS from a given plan, for an exact method to re-run from its incumbents (see :class:`PlanSearch`)."""
+    hgs = get_method("hgs")
+    problem = _hgs_problem(data)
+    if problem is None:
+        return None
+
+    def search(plan: Solution, seconds: float, seed: int) -> Solution | None:
+        res = hgs.run(problem, hgs.make_params(seed=seed), Context.starting_now(seconds, initial_solution=plan))
+        return res.solution if res.solution is not None and res.is_feasible() else None
+
+    return search

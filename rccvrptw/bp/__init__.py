@@ -72,5 +72,6 @@ METHOD = Method(
     exact=True,
     accepts_stop=False,
     accepts_initial_solution=True,
+    accepts_plan_search=True,
     description="branch-and-price on routes (exact; nominal, box and budget sets, any objective, departures at 0)",
 )

@@ -10,7 +10,15 @@ from rccvrptw.errors import InputError
 __all__ = ["COMPONENTS", "BpInfo", "BpParams"]
 
 #: The switchable components of the search (boolean fields of :class:`BpParams`).
-COMPONENTS = ("capacity_cuts", "subset_row_cuts", "completion_bounds", "arc_fixing", "diving", "route_enumeration")
+COMPONENTS = (
+    "capacity_cuts",
+    "subset_row_cuts",
+    "completion_bounds",
+    "arc_fixing",
+    "diving",
+    "route_enumeration",
+    "plan_search",
+)
 
 
 def _is_int(value: object) -> bool:
@@ -79,6 +87,18 @@ class BpParams:
         objective with completion bounds only; retried each time the gap halves. Off by
         default: on the RC2 instances that branch, HiGHS's MIP over the 30 000–100 000 routes
         listed costs far more than the tree (docs/formulations.md).
+    heuristic_arcs
+        Before each heuristic pricing round, price on a sparse network first: each customer's
+        ``heuristic_arcs`` arcs of least ``d̄ + ε`` less their dual price, every depot arc
+        (``0``: off); only when it finds no route does the round price on every arc.
+    plan_search
+        Re-run the plan search of the context (``Context.plan_search``: HGS from the incumbent,
+        wired by :func:`rccvrptw.solve` when the warm start was HGS) as the search's time
+        grows: after :data:`~rccvrptw.bp.search.PLAN_SEARCH_AFTER` seconds, then each time the
+        elapsed time has doubled, for :data:`~rccvrptw.bp.search.PLAN_SEARCH_SHARE` of the
+        time spent so far (at most half the time left); its plans are offered as incumbents
+        and their routes added as columns. Without a plan search (``solve_bp`` without one,
+        another warm start) it does nothing; a search that ends sooner never calls it.
     memory_limit
         Megabytes of resident memory (the process's) at which the search stops, between two
         nodes, with its incumbent, bound and gap, rather than be killed by the operating
@@ -95,6 +115,7 @@ class BpParams:
     mip_heuristic_every: int = 200
     strong_branching: int = 8
     strong_branching_iterations: int = 0
+    heuristic_arcs: int = 0
     memory_limit: float | None = None
     capacity_cuts: bool = True
     subset_row_cuts: bool = True
@@ -102,6 +123,7 @@ class BpParams:
     arc_fixing: bool = True
     diving: bool = True
     route_enumeration: bool = False
+    plan_search: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.gap, int | float) or isinstance(self.gap, bool) or not 0 <= self.gap < 1:
@@ -117,6 +139,7 @@ class BpParams:
         self._non_negative_int("columns_per_iteration", "0 adds max(20, 2n) routes per round")
         self._non_negative_int("strong_branching", "0 or 1 branches on the most fractional arc")
         self._non_negative_int("strong_branching_iterations", "0 solves the strong-branching LPs to optimality")
+        self._non_negative_int("heuristic_arcs", "0 prices heuristically on every arc")
         if not _is_int(self.max_labels) or self.max_labels < 1:
             raise InputError(f"max_labels: must be a positive integer, got {self.max_labels!r}")
         m = self.memory_limit
@@ -178,6 +201,9 @@ class BpInfo:
         The ng-neighbourhood size used (``n``: elementary).
     warm_start, warm_start_objective
         Where the initial plan came from and its objective (``None`` without one).
+    plan_searches, plan_search_time_s, plan_search_improvements
+        Runs of the plan search (``BpParams.plan_search``), their time, and how many of them
+        improved the incumbent.
     """
 
     nodes: int
@@ -201,3 +227,6 @@ class BpInfo:
     routes_enumerated: int = 0
     warm_start: str = "none"
     warm_start_objective: float | None = None
+    plan_searches: int = 0
+    plan_search_time_s: float = 0.0
+    plan_search_improvements: int = 0

@@ -29,6 +29,7 @@ from rccvrptw.bp.pricing import STATUS_COMPLETE
 from rccvrptw.bp.subset_row import separate_subset_row_cuts
 from rccvrptw.errors import EvaluationMismatchError
 from rccvrptw.evaluate import Solution, evaluate
+from rccvrptw.methods import PlanSearch
 from rccvrptw.problem import ProblemData
 from rccvrptw.progress import ProgressTable
 from rccvrptw.schedule import IMPROVEMENT, TOLERANCE
@@ -61,6 +62,11 @@ ENUMERATION_GAP, ENUMERATION_ROUTES = 0.01, 100_000
 ENUMERATION_SHARE, POOL_SHARE, ENUMERATION_SECONDS = 0.1, 0.5, 60.0
 #: A dive at the root takes at most this share of the time left (these seconds without a limit).
 DIVING_SHARE, DIVING_SECONDS = 0.1, 60.0
+#: The plan search (``BpParams.plan_search``) first runs once the search has taken this many
+#: seconds, then each time the elapsed time has doubled, for this share of the time spent so
+#: far (at most :data:`PLAN_SEARCH_LEFT` of the time left); runs shorter than
+#: :data:`PLAN_SEARCH_LEAST` seconds are skipped. Searches that end sooner never pay for it.
+PLAN_SEARCH_AFTER, PLAN_SEARCH_SHARE, PLAN_SEARCH_LEFT, PLAN_SEARCH_LEAST = 10.0, 0.2, 0.5, 0.5
 #: Seconds between progress lines.
 _PROGRESS_EVERY = 5.0
 
@@ -116,6 +122,9 @@ class BranchAndPrice:
     table
         Where to print progress rows (``display``); without one, progress goes to the
         debug log.
+    plan_search
+        A heuristic re-run from the incumbent as the search's time grows
+        (``BpParams.plan_search``, :meth:`search_plans`).
     """
 
     def __init__(
@@ -126,6 +135,7 @@ class BranchAndPrice:
         start: Solution | None,
         *,
         table: ProgressTable | None = None,
+        plan_search: PlanSearch | None = None,
     ) -> None:
         self.data = data
         self.params = params
@@ -157,6 +167,11 @@ class BranchAndPrice:
         self.closed = False  # the route enumeration's MIP proved the incumbent optimal
         self.diving = False  # a dive's column generation is running (its LPs are not the tree's)
         self.lp_failure = ""  # HiGHS's status when a restricted master LP was not solved
+        self.plan_search = plan_search if params.plan_search else None
+        self.next_plan_search = PLAN_SEARCH_AFTER  # elapsed seconds of the next plan search
+        self.plan_searches = 0
+        self.plan_search_time = 0.0
+        self.plan_search_improvements = 0
         self.master.add_routes([(i,) for i in range(1, data.num_customers + 1)])
         if start is not None:
             self.offer(start)
@@ -208,7 +223,9 @@ class BranchAndPrice:
         k_node = min(node.count_hi, m.K)
         before_cuts = -math.inf  # the converged LP value when subset-row cuts were last added here
         while True:
-            if time.perf_counter() >= self.deadline:
+            if not self.diving:
+                self.search_plans(node)
+            if time.perf_counter() >= self.deadline or self.prunes(bound):
                 return _NodeOutcome(bound, False)
             ok, value, primal, duals = m.solve_lp()
             if not ok:
@@ -216,6 +233,11 @@ class BranchAndPrice:
                 self.lp_failure = str(m.h.getModelStatus())
                 log.warning("bp: restricted master LP not solved to optimality (%s)", self.lp_failure)
                 return _NodeOutcome(bound, False)
+            keep = self.params.heuristic_arcs
+            if keep:
+                sparse = m.price(duals, m.heuristic_arcs(duals, allowed, keep), False, self.deadline)
+                if sparse.routes and m.add_routes(sparse.routes, sparse.costs):
+                    continue
             quick = m.price(duals, allowed, False, self.deadline)
             if quick.routes and m.add_routes(quick.routes, quick.costs):
                 continue
@@ -377,6 +399,31 @@ class BranchAndPrice:
         routes = self.master.solve_as_mip(seconds, self.params.gap)
         if routes is not None:
             self.offer(Solution(routes))
+
+    def search_plans(self, node: _Node) -> None:
+        """Run the plan search from the incumbent when the elapsed time has reached its next
+        checkpoint (:data:`PLAN_SEARCH_AFTER`, then doubling); offer what it finds and add
+        its routes as columns (fixed at 0 where they use an arc ``node`` forbids).
+
+        Called between the LPs of a node's column generation, so that a long root gets it too."""
+        now = self.elapsed()
+        if self.plan_search is None or self.incumbent is None or now < self.next_plan_search:
+            return
+        self.next_plan_search = 2.0 * now
+        seconds = PLAN_SEARCH_SHARE * now
+        if math.isfinite(self.deadline):
+            seconds = min(seconds, PLAN_SEARCH_LEFT * (self.deadline - time.perf_counter()))
+        if seconds < PLAN_SEARCH_LEAST:
+            return
+        t0 = time.perf_counter()
+        self.plan_searches += 1
+        found = self.plan_search(self.incumbent, seconds, self.plan_searches)
+        self.plan_search_time += time.perf_counter() - t0
+        if found is not None and self.offer(found):
+            self.plan_search_improvements += 1
+            if self.master.add_routes([tuple(r) for r in found.routes]):
+                self.master.set_node(node.forbidden, node.count_lo, node.count_hi)
+        log.debug("bp: plan search of %.2f s, incumbent %.4f", time.perf_counter() - t0, self.incumbent_cost)
 
     def dive(self, node: _Node, values: np.ndarray) -> None:
         """Fix the route of the largest fractional λ (all its arcs forced), re-run the column

@@ -11,7 +11,7 @@ from rccvrptw.bp.search import BranchAndPrice, peak_memory_mb, resident_memory_m
 from rccvrptw.compiled import announce_compile
 from rccvrptw.errors import InputError
 from rccvrptw.evaluate import Solution, evaluate, verified
-from rccvrptw.methods import Context
+from rccvrptw.methods import Context, PlanSearch
 from rccvrptw.problem import ProblemData
 from rccvrptw.progress import Column, ProgressTable
 from rccvrptw.result import Result
@@ -88,7 +88,7 @@ def run_bp(data: ProblemData, params: BpParams, ctx: Context) -> Result:
     start = ctx.initial_solution
     table = _display_table(data) if params.log or ctx.display else None
     announce_compile([price_routes], "the pricing kernels", "15 s", None if table is None else table.say)
-    search = BranchAndPrice(data, params, ctx.deadline, start, table=table)
+    search = BranchAndPrice(data, params, ctx.deadline, start, table=table, plan_search=ctx.plan_search)
     status, bound = search.run()
     runtime = time.perf_counter() - t0
     if table is not None:
@@ -173,6 +173,9 @@ def _info(search: BranchAndPrice, ctx: Context, start_objective: float | None) -
         ng_size=m.ng_size,
         warm_start=ctx.warm_start,
         warm_start_objective=start_objective,
+        plan_searches=search.plan_searches,
+        plan_search_time_s=search.plan_search_time,
+        plan_search_improvements=search.plan_search_improvements,
     )
 
 
@@ -182,6 +185,7 @@ def solve_bp(
     *,
     time_limit: float | None = None,
     initial_solution: Solution | None = None,
+    plan_search: PlanSearch | None = None,
 ) -> Result:
     """Solve ``data`` exactly by branch-and-price on the route-based set-partitioning model.
 
@@ -200,6 +204,8 @@ def solve_bp(
         Seconds (``None``: no limit).
     initial_solution
         A plan used as the first incumbent and as columns.
+    plan_search
+        A heuristic to re-run from the incumbent (``BpParams.plan_search``; ``None``: none).
 
     Raises
     ------
@@ -228,5 +234,6 @@ def solve_bp(
         time_limit,
         initial_solution=initial_solution,
         warm_start="given" if initial_solution is not None else "none",
+        plan_search=plan_search,
     )
     return run_bp(data, params or BpParams(), ctx)

@@ -22,6 +22,7 @@ _COMPONENT_SWITCHES = {
     "completion_bounds": "keep every pricing label (no completion bounds)",
     "arc_fixing": "keep every arc after the root (no reduced-cost fixing)",
     "diving": "no dive for a plan after the root",
+    "plan_search": "do not re-run HGS from the incumbent as the search goes on (after an HGS warm start)",
 }
 #: Components off by default that a ``--…`` flag switches on: option name -> help.
 _COMPONENTS_OFF = {

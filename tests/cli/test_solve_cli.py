@@ -111,7 +111,14 @@ def test_component_switches_reach_branch_and_price(capsys: pytest.CaptureFixture
     base = ["solve", RC2074, "--vehicles", "2", "--capacity", "3", "--method", "bp", "--quiet"]
     assert main(base) == 0
     first = capsys.readouterr().out
-    off = ["--no-capacity-cuts", "--no-subset-row-cuts", "--no-completion-bounds", "--no-arc-fixing", "--no-diving"]
+    off = [
+        "--no-capacity-cuts",
+        "--no-subset-row-cuts",
+        "--no-completion-bounds",
+        "--no-arc-fixing",
+        "--no-diving",
+        "--no-plan-search",
+    ]
     assert main([*base, *off, "--route-enumeration"]) == 0
     assert capsys.readouterr().out.split()[:2] == first.split()[:2] == ["optimal", "256.1956"]
 
