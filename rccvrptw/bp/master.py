@@ -410,20 +410,6 @@ class Master:
             prices += (mu @ self._cut_into[:known]).reshape(n + 1, n + 1)
         return prices
 
-    def heuristic_arcs(self, duals: np.ndarray, allowed: np.ndarray, keep: int) -> np.ndarray:
-        """``allowed`` cut down to each customer's ``keep`` arcs of least ``d̄ + ε − price``
-        (every depot arc kept): the network of the sparse heuristic pricing."""
-        n1 = self.n + 1
-        score = np.where(allowed, self.tab.deviated - self.arc_prices(duals), np.inf)[1:, 1:]
-        k = min(keep, n1 - 2)  # the n − 1 arcs to other customers at most
-        sparse = np.zeros_like(allowed)
-        if k > 0:
-            best = np.argpartition(score, k - 1, axis=1)[:, :k] + 1
-            sparse[np.repeat(np.arange(1, n1), k), best.ravel()] = True
-        sparse[0, :] = True
-        sparse[:, 0] = True
-        return sparse & allowed
-
     def _flat(self) -> tuple[np.ndarray, np.ndarray]:
         if self._flat_dirty:
             self._arc_flat = np.concatenate(self.arc_ids) if self.arc_ids else np.zeros(0, dtype=np.int64)

@@ -87,10 +87,6 @@ class BpParams:
         objective with completion bounds only; retried each time the gap halves. Off by
         default: on the RC2 instances that branch, HiGHS's MIP over the 30 000–100 000 routes
         listed costs far more than the tree (docs/formulations.md).
-    heuristic_arcs
-        Before each heuristic pricing round, price on a sparse network first: each customer's
-        ``heuristic_arcs`` arcs of least ``d̄ + ε`` less their dual price, every depot arc
-        (``0``: off); only when it finds no route does the round price on every arc.
     plan_search
         Re-run the plan search of the context (``Context.plan_search``: HGS from the incumbent,
         wired by :func:`rccvrptw.solve` when the warm start was HGS) as the search's time
@@ -115,7 +111,6 @@ class BpParams:
     mip_heuristic_every: int = 200
     strong_branching: int = 8
     strong_branching_iterations: int = 0
-    heuristic_arcs: int = 0
     memory_limit: float | None = None
     capacity_cuts: bool = True
     subset_row_cuts: bool = True
@@ -139,7 +134,6 @@ class BpParams:
         self._non_negative_int("columns_per_iteration", "0 adds max(20, 2n) routes per round")
         self._non_negative_int("strong_branching", "0 or 1 branches on the most fractional arc")
         self._non_negative_int("strong_branching_iterations", "0 solves the strong-branching LPs to optimality")
-        self._non_negative_int("heuristic_arcs", "0 prices heuristically on every arc")
         if not _is_int(self.max_labels) or self.max_labels < 1:
             raise InputError(f"max_labels: must be a positive integer, got {self.max_labels!r}")
         m = self.memory_limit

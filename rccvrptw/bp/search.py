@@ -233,11 +233,6 @@ class BranchAndPrice:
                 self.lp_failure = str(m.h.getModelStatus())
                 log.warning("bp: restricted master LP not solved to optimality (%s)", self.lp_failure)
                 return _NodeOutcome(bound, False)
-            keep = self.params.heuristic_arcs
-            if keep:
-                sparse = m.price(duals, m.heuristic_arcs(duals, allowed, keep), False, self.deadline)
-                if sparse.routes and m.add_routes(sparse.routes, sparse.costs):
-                    continue
             quick = m.price(duals, allowed, False, self.deadline)
             if quick.routes and m.add_routes(quick.routes, quick.costs):
                 continue

@@ -77,34 +77,6 @@ def test_small_ng_and_no_heuristic_equals_enumeration(data: ProblemData, ng: int
     _same_optimum(exact, res)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(data=tiny_instances(max_customers=7, return_to_depot=None), keep=st.sampled_from([1, 2, 3]))
-def test_sparse_heuristic_pricing_equals_enumeration(data: ProblemData, keep: int) -> None:
-    """A sparse network in the heuristic rounds (``heuristic_arcs``) changes the columns, not the optimum."""
-    _same_optimum(solve_enumerate(data), solve_bp(data, BpParams(heuristic_arcs=keep), time_limit=60))
-
-
-def test_heuristic_arcs_keep_the_cheapest_and_the_depot(rc_207_4: ProblemData) -> None:
-    """Each customer keeps its ``keep`` allowed arcs of least travel less price, and every depot arc."""
-    from rccvrptw.bp.master import Master
-
-    m = Master(rc_207_4, BpParams())
-    n1 = rc_207_4.num_customers + 1
-    duals = np.zeros(m.total_rows)
-    duals[: n1 - 1] = np.arange(1.0, n1)  # customer j's row dual j: later customers are cheaper to reach
-    allowed = m.base_allowed.copy()
-    allowed[1, 2] = False  # a forbidden arc stays forbidden
-    sparse = m.heuristic_arcs(duals, allowed, 2)
-    assert not np.any(sparse & ~allowed)
-    assert np.array_equal(sparse[0], allowed[0]) and np.array_equal(sparse[:, 0], allowed[:, 0])
-    score = m.tab.deviated - m.arc_prices(duals)
-    for i in range(1, n1):
-        kept = np.flatnonzero(sparse[i, 1:]) + 1
-        others = [j for j in range(1, n1) if allowed[i, j] and j not in kept]
-        assert len(kept) == min(2, int(allowed[i, 1:].sum()))
-        assert all(score[i, k] <= score[i, j] for k in kept for j in others)
-
-
 def _brute_force_min(data: ProblemData, duals: Duals) -> float:
     """Least reduced cost over every elementary feasible route, by enumeration of sequences."""
     routes = feasible_routes(data)
@@ -277,7 +249,6 @@ def test_nominal_budget_is_accepted(rc_207_4: ProblemData) -> None:
         ("mip_heuristic_every", 0),
         ("strong_branching", -1),
         ("strong_branching_iterations", 2.5),
-        ("heuristic_arcs", -1),
         ("memory_limit", 0),
         ("memory_limit", -5.0),
         ("memory_limit", math.inf),
