@@ -90,9 +90,9 @@ class BpParams:
     plan_search
         Re-run the plan search of the context (``Context.plan_search``: HGS from the incumbent,
         wired by :func:`rccvrptw.solve` when the warm start was HGS) as the search's time
-        grows: after :data:`~rccvrptw.bp.search.PLAN_SEARCH_AFTER` seconds, then each time the
-        elapsed time has doubled, for :data:`~rccvrptw.bp.search.PLAN_SEARCH_SHARE` of the
-        time spent so far (at most half the time left); its plans are offered as incumbents
+        grows: after 10 s (``PLAN_SEARCH_AFTER`` of :mod:`rccvrptw.bp.search`), then each
+        time the elapsed time has doubled, for a fifth of the time spent so far
+        (``PLAN_SEARCH_SHARE``; at most half the time left); its plans are offered as incumbents
         and their routes added as columns. Without a plan search (``solve_bp`` without one,
         another warm start) it does nothing; a search that ends sooner never calls it.
     memory_limit
