@@ -10,10 +10,10 @@ prints one CSV row per run (``changed``: ``-name`` off, ``+name`` on)::
     python benchmarks/bp_components.py solomon R101,C101 [TIME_LIMIT] [on | COMPONENT,...]
 
 (``rc2``: Potvin–Bengio with K = 6, c = 10, ε = 0; ``vrplib``: ``path:vehicles``; ``solomon``:
-the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) ``THREADS=1`` in the
-environment gives HiGHS one thread (as ``--threads 1``, for two runs side by side on 2 cores). Times are whole
-solves, the default warm start included (HGS from 50 customers on: its plan varies with the
-machine's load, so compare runs of one invocation).
+the fleet of the best-known VRPTW solution, as ``rccvrptw bench solomon``.) ``THREADS=1`` in
+the environment gives HiGHS one thread (as ``--threads 1``, for two runs side by side on 2
+cores). Times are whole solves, the default warm start included (HGS from 50 customers on: its
+plan varies with the machine's load, so compare runs of one invocation).
 """
 
 from __future__ import annotations

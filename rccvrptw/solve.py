@@ -291,28 +291,30 @@ def _hgs_problem(data: ProblemData) -> ProblemData | None:
     return data.replace(objective=dataclasses.replace(data.objective, delayed_departure=False))
 
 
+def _hgs_best(problem: ProblemData, params: Any, seconds: float, plan: Solution | None = None) -> Solution | None:
+    """The best feasible plan of an HGS run of ``seconds`` (from ``plan`` when given), or ``None``."""
+    res = get_method("hgs").run(problem, params, Context.starting_now(seconds, initial_solution=plan))
+    return res.solution if res.solution is not None and res.is_feasible() else None
+
+
 def _hgs_start(data: ProblemData, time_limit: float | None) -> tuple[Solution | None, str]:
     """A short HGS run as the warm start (its best feasible plan, or none)."""
-    hgs = get_method("hgs")
     limit = HGS_WARM_START_SECONDS if time_limit is None else hgs_start_seconds(time_limit)
-    params = hgs.make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
+    params = get_method("hgs").make_params(seed=0, max_no_improvement=HGS_WARM_START_PATIENCE)
     problem = _hgs_problem(data)
     if problem is None:
         return None, "none"
-    res = hgs.run(problem, params, Context.starting_now(limit))
-    found = res.solution if res.solution is not None and res.is_feasible() else None
-    return found, "hgs"
+    return _hgs_best(problem, params, limit), "hgs"
 
 
 def _hgs_plan_search(data: ProblemData) -> PlanSearch | None:
     """HGS from a given plan, for an exact method to re-run from its incumbents (see :class:`PlanSearch`)."""
-    hgs = get_method("hgs")
     problem = _hgs_problem(data)
     if problem is None:
         return None
+    hgs = get_method("hgs")
 
     def search(plan: Solution, seconds: float, seed: int) -> Solution | None:
-        res = hgs.run(problem, hgs.make_params(seed=seed), Context.starting_now(seconds, initial_solution=plan))
-        return res.solution if res.solution is not None and res.is_feasible() else None
+        return _hgs_best(problem, hgs.make_params(seed=seed), seconds, plan)
 
     return search
